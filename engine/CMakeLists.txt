@@ -1,0 +1,25 @@
+# The engine: mesh core, pattern, kernels, operation runner, design I/O. Knows no operation by name.
+add_library(plushie_engine
+  core/view.cpp
+  core/sim_mesh.cpp
+  core/pattern.cpp
+  core/model.cpp
+  geom/polyline.cpp
+  geom/laplacian.cpp
+  sim/pressure.cpp
+  sim/stretch.cpp
+  sim/paper_cycle.cpp
+  op/registry.cpp
+  op/params.cpp
+  op/runner.cpp
+  io/design.cpp
+  io/export.cpp
+)
+target_include_directories(plushie_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_engine PUBLIC TBB::tbb Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json)
+target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
+
+# CGAL's mesher is header-heavy: one translation unit in its own library, compiled once.
+add_library(plushie_mesher geom/mesher.cpp)
+target_include_directories(plushie_mesher PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)

@@ -1,0 +1,54 @@
+#include "engine/core/model.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace plushie {
+
+void Model::compile() {
+  const int32_t nv = pattern.num_vertices3d();
+  if (mesh.num_vertices() != nv)
+    throw std::logic_error("Model::compile: " + std::to_string(mesh.num_vertices()) + " positions for " +
+                           std::to_string(nv) + " 3D vertices");
+  mesh.tri.clear();
+  for (const auto& p : pattern.patches)
+    for (const auto& t : p.triangles())
+      mesh.tri.push_back({p.vertex3d(t[0]), p.vertex3d(t[1]), p.vertex3d(t[2])});
+  mesh.build_topology();
+
+  // Map every pattern edge to its 3D edge, once per topology, so rest-length updates are a flat pass.
+  rest_sources_.clear();
+  auto find_edge = [&](int32_t a, int32_t b) {
+    const int32_t lo = std::min(a, b), hi = std::max(a, b);
+    for (int32_t k = mesh.ve_offset[lo]; k < mesh.ve_offset[lo + 1]; ++k) {
+      const int32_t e = mesh.ve_edge[k] >> 1;
+      if (mesh.edge_v1[e] == hi && mesh.edge_v0[e] == lo) return e;
+    }
+    throw std::logic_error("Model::compile: pattern edge missing from the 3D mesh");
+  };
+  for (int32_t pi = 0; pi < static_cast<int32_t>(pattern.patches.size()); ++pi) {
+    const auto& pm = pattern.patches[pi].mesh();
+    for (auto eh : pm.edges()) {
+      const int32_t a = pm.from_vertex_handle(pm.halfedge_handle(eh, 0)).idx();
+      const int32_t b = pm.to_vertex_handle(pm.halfedge_handle(eh, 0)).idx();
+      rest_sources_.push_back({pi, a, b, find_edge(pattern.patches[pi].vertex3d(a), pattern.patches[pi].vertex3d(b))});
+    }
+  }
+  rest_count_.assign(mesh.num_edges(), 0.0f);
+  for (const auto& s : rest_sources_) rest_count_[s.edge] += 1.0f;
+  ++topology_version_;
+  update_rest_lengths();
+}
+
+void Model::update_rest_lengths() {
+  std::vector<double> sum(mesh.num_edges(), 0.0);
+  for (const auto& s : rest_sources_) {
+    const auto& p = pattern.patches[s.patch_index];
+    sum[s.edge] += (p.uv(s.a) - p.uv(s.b)).norm();
+  }
+  for (int32_t e = 0; e < mesh.num_edges(); ++e)
+    mesh.rest[e] = rest_count_[e] > 0 ? static_cast<float>(sum[e] / rest_count_[e]) : mesh.rest[e];
+}
+
+}  // namespace plushie

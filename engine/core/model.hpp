@@ -1,0 +1,43 @@
+#pragma once
+// A design's state: the pattern (source of truth) and the 3D mesh compiled from it, whose positions are
+// the simulation's current shape. Operations edit a copy of a Model and the engine swaps it in only when
+// the operation completes (engine/op/runner.cpp), so a failure leaves the document as it was.
+//
+//   stroke --op.construct--> pattern (OpenMesh patches, seams) --compile()--> SimMesh (SoA, CSR)
+//                                    ^                                          |
+//                                    +---- op.fit (reshape 2D) <-- simulate ----+
+//                                          update_rest_lengths()
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/pattern.hpp"
+#include "engine/core/sim_mesh.hpp"
+
+namespace plushie {
+
+class Model {
+ public:
+  Pattern pattern;
+  SimMesh mesh;
+  // The document's target cloth edge length (cm); 0 until the first operation chooses one.
+  double edge_length = 0.0;
+
+  // Rebuilds the 3D topology from the pattern. mesh.x/y/z must already hold one position per 3D vertex
+  // (pattern.num_vertices3d()); rest lengths are taken from the pattern.
+  void compile();
+  // Recomputes every rest length from the pattern geometry (after a fit step moved pattern vertices).
+  // A 3D edge sewn from two pattern edges takes their mean.
+  void update_rest_lengths();
+  // Bumped by compile(): solvers and caches keyed on the topology compare it.
+  uint64_t topology_version() const { return topology_version_; }
+
+ private:
+  struct RestSource {
+    int32_t patch_index, a, b, edge;
+  };
+  std::vector<RestSource> rest_sources_;
+  std::vector<float> rest_count_;
+  uint64_t topology_version_ = 0;
+};
+
+}  // namespace plushie

@@ -1,0 +1,140 @@
+#include "engine/core/sim_mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace plushie {
+
+void SimMesh::build_topology() {
+  const int32_t nv = num_vertices();
+  if (static_cast<int32_t>(y.size()) != nv || static_cast<int32_t>(z.size()) != nv)
+    throw std::logic_error("SimMesh: x, y, z differ in size");
+  pinned.assign(nv, 0);
+
+  // Unique edges: sort directed (min, max, face) records, then merge equal keys.
+  struct HalfRec {
+    int32_t a, b, f;
+  };
+  std::vector<HalfRec> recs;
+  recs.reserve(tri.size() * 3);
+  for (int32_t f = 0; f < num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      int32_t a = tri[f][k], b = tri[f][(k + 1) % 3];
+      if (a < 0 || a >= nv || b < 0 || b >= nv || a == b) throw std::logic_error("SimMesh: bad triangle");
+      recs.push_back({std::min(a, b), std::max(a, b), f});
+    }
+  }
+  std::sort(recs.begin(), recs.end(), [](const HalfRec& l, const HalfRec& r) {
+    return l.a != r.a ? l.a < r.a : (l.b != r.b ? l.b < r.b : l.f < r.f);
+  });
+  edge_v0.clear(); edge_v1.clear(); edge_f0.clear(); edge_f1.clear();
+  for (size_t i = 0; i < recs.size();) {
+    size_t j = i + 1;
+    while (j < recs.size() && recs[j].a == recs[i].a && recs[j].b == recs[i].b) ++j;
+    if (j - i > 2) throw std::logic_error("SimMesh: non-manifold edge");
+    edge_v0.push_back(recs[i].a);
+    edge_v1.push_back(recs[i].b);
+    edge_f0.push_back(recs[i].f);
+    edge_f1.push_back(j - i == 2 ? recs[i + 1].f : -1);
+    i = j;
+  }
+
+  // Vertex -> faces CSR (faces come out ascending because f is visited in order).
+  vf_offset.assign(nv + 1, 0);
+  for (const auto& t : tri)
+    for (int k = 0; k < 3; ++k) ++vf_offset[t[k] + 1];
+  for (int32_t v = 0; v < nv; ++v) vf_offset[v + 1] += vf_offset[v];
+  vf_face.assign(vf_offset[nv], 0);
+  {
+    std::vector<int32_t> fill(vf_offset.begin(), vf_offset.end() - 1);
+    for (int32_t f = 0; f < num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) vf_face[fill[tri[f][k]]++] = f;
+  }
+
+  // Vertex -> edges CSR, encoded e*2+side.
+  ve_offset.assign(nv + 1, 0);
+  for (int32_t e = 0; e < num_edges(); ++e) {
+    ++ve_offset[edge_v0[e] + 1];
+    ++ve_offset[edge_v1[e] + 1];
+  }
+  for (int32_t v = 0; v < nv; ++v) ve_offset[v + 1] += ve_offset[v];
+  ve_edge.assign(ve_offset[nv], 0);
+  {
+    std::vector<int32_t> fill(ve_offset.begin(), ve_offset.end() - 1);
+    for (int32_t e = 0; e < num_edges(); ++e) {
+      ve_edge[fill[edge_v0[e]]++] = e * 2;
+      ve_edge[fill[edge_v1[e]]++] = e * 2 + 1;
+    }
+  }
+
+  // Greedy vertex colouring in ascending vertex order: deterministic, and at most max degree + 1 colours.
+  std::vector<int32_t> color(nv, -1);
+  int32_t ncolors = 0;
+  {
+    std::vector<int32_t> used_by(64, -1);
+    for (int32_t v = 0; v < nv; ++v) {
+      for (int32_t k = ve_offset[v]; k < ve_offset[v + 1]; ++k) {
+        const int32_t c = color[other_end(ve_edge[k])];
+        if (c >= 0) {
+          if (c >= static_cast<int32_t>(used_by.size())) used_by.resize(c + 1, -1);
+          used_by[c] = v;
+        }
+      }
+      int32_t c = 0;
+      while (c < static_cast<int32_t>(used_by.size()) && used_by[c] == v) ++c;
+      color[v] = c;
+      ncolors = std::max(ncolors, c + 1);
+    }
+  }
+  color_offset.assign(ncolors + 1, 0);
+  for (int32_t v = 0; v < nv; ++v) ++color_offset[color[v] + 1];
+  for (int32_t c = 0; c < ncolors; ++c) color_offset[c + 1] += color_offset[c];
+  color_vertex.assign(nv, 0);
+  {
+    std::vector<int32_t> fill(color_offset.begin(), color_offset.end() - 1);
+    for (int32_t v = 0; v < nv; ++v) color_vertex[fill[color[v]]++] = v;
+  }
+
+  rest.resize(num_edges());
+  for (int32_t e = 0; e < num_edges(); ++e) {
+    const int32_t a = edge_v0[e], b = edge_v1[e];
+    rest[e] = std::hypot(x[a] - x[b], y[a] - y[b], z[a] - z[b]);
+  }
+}
+
+double SimMesh::mean_rest_length() const {
+  if (rest.empty()) return 0.0;
+  double s = 0.0;
+  for (float r : rest) s += r;
+  return s / static_cast<double>(rest.size());
+}
+
+double SimMesh::max_stretch() const {
+  double worst = 0.0;
+  for (int32_t e = 0; e < num_edges(); ++e) {
+    const int32_t a = edge_v0[e], b = edge_v1[e];
+    const double len = std::hypot(double(x[a]) - x[b], double(y[a]) - y[b], double(z[a]) - z[b]);
+    if (rest[e] > 0) worst = std::max(worst, len / rest[e] - 1.0);
+  }
+  return worst;
+}
+
+double SimMesh::volume() const {
+  double v = 0.0;
+  for (const auto& t : tri) {
+    const double ax = x[t[0]], ay = y[t[0]], az = z[t[0]];
+    const double bx = x[t[1]], by = y[t[1]], bz = z[t[1]];
+    const double cx = x[t[2]], cy = y[t[2]], cz = z[t[2]];
+    v += ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+  }
+  return v / 6.0;
+}
+
+bool SimMesh::all_finite() const {
+  for (int32_t v = 0; v < num_vertices(); ++v)
+    if (!std::isfinite(x[v]) || !std::isfinite(y[v]) || !std::isfinite(z[v])) return false;
+  return true;
+}
+
+}  // namespace plushie

@@ -1,0 +1,98 @@
+#include "engine/geom/mesher.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesh_vertex_base_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <map>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace plushie {
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
+using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
+}  // namespace
+
+PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge) {
+  if (outline.size() < 3) throw std::invalid_argument("mesh_polygon: fewer than three points");
+  CDT cdt;
+  std::vector<CDT::Vertex_handle> ring;
+  ring.reserve(outline.size());
+  for (const auto& p : outline) ring.push_back(cdt.insert(K::Point_2(p.x(), p.y())));
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const auto a = ring[i], b = ring[(i + 1) % ring.size()];
+    if (a != b) cdt.insert_constraint(a, b);
+  }
+  // 0.125 bounds the shape (the smallest angle is about 20.7 degrees); max_edge bounds the edge length.
+  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, max_edge));
+
+  PlanarMesh out;
+  std::unordered_map<CDT::Vertex_handle, int32_t> index;
+  auto id_of = [&](CDT::Vertex_handle v) {
+    auto [it, fresh] = index.try_emplace(v, static_cast<int32_t>(out.vertices.size()));
+    if (fresh) out.vertices.emplace_back(v->point().x(), v->point().y());
+    return it->second;
+  };
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) continue;
+    out.triangles.push_back({id_of(f->vertex(0)), id_of(f->vertex(1)), id_of(f->vertex(2))});
+  }
+  // Outline vertices: those on a constrained edge.
+  std::vector<uint8_t> on_outline(out.vertices.size(), 0);
+  for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
+    if (!cdt.is_constrained(*e)) continue;
+    for (int k : {1, 2}) {
+      auto it = index.find(e->first->vertex((e->second + k) % 3));
+      if (it != index.end()) on_outline[it->second] = 1;
+    }
+  }
+  split_outline_chords(out, on_outline);
+  return out;
+}
+
+void split_outline_chords(PlanarMesh& m, std::vector<uint8_t>& on_outline) {
+  // Directed edge (a, b) -> triangle index; a chord has a triangle on both sides.
+  std::map<std::pair<int32_t, int32_t>, int32_t> owner;
+  for (int32_t t = 0; t < static_cast<int32_t>(m.triangles.size()); ++t)
+    for (int k = 0; k < 3; ++k) owner[{m.triangles[t][k], m.triangles[t][(k + 1) % 3]}] = t;
+  std::vector<std::pair<int32_t, int32_t>> chords;
+  for (const auto& [e, t] : owner)
+    if (e.first < e.second && on_outline[e.first] && on_outline[e.second] && owner.count({e.second, e.first}))
+      chords.push_back(e);
+  for (const auto& [a, b] : chords) {
+    // Find the current triangles on both sides (earlier splits may have replaced them).
+    auto find = [&](int32_t u, int32_t v) -> int32_t {
+      for (int32_t t = 0; t < static_cast<int32_t>(m.triangles.size()); ++t)
+        for (int k = 0; k < 3; ++k)
+          if (m.triangles[t][k] == u && m.triangles[t][(k + 1) % 3] == v) return t;
+      return -1;
+    };
+    const int32_t t0 = find(a, b), t1 = find(b, a);
+    if (t0 < 0 || t1 < 0) continue;
+    auto third = [&](int32_t t, int32_t u, int32_t v) {
+      for (int32_t w : m.triangles[t])
+        if (w != u && w != v) return w;
+      return -1;
+    };
+    const int32_t c = third(t0, a, b), d = third(t1, b, a);
+    const int32_t mid = static_cast<int32_t>(m.vertices.size());
+    m.vertices.push_back(0.5 * (m.vertices[a] + m.vertices[b]));
+    on_outline.push_back(0);
+    m.triangles[t0] = {a, mid, c};
+    m.triangles[t1] = {b, mid, d};
+    m.triangles.push_back({mid, b, c});
+    m.triangles.push_back({mid, a, d});
+  }
+}
+
+}  // namespace plushie

@@ -1,0 +1,26 @@
+#pragma once
+// Conforming constrained Delaunay meshing of a 2D region (CGAL's 2D mesher). This is the only translation
+// unit that includes CGAL, so the heavy headers cost the build once.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace plushie {
+
+struct PlanarMesh {
+  std::vector<Eigen::Vector2d> vertices;
+  std::vector<std::array<int32_t, 3>> triangles;  // counter-clockwise
+};
+
+// Meshes the inside of a simple polygon (counter-clockwise, not closed by a repeated point) with
+// triangles whose edges are at most about `max_edge` and whose angles are at least about 20 degrees.
+// The polygon's points are kept; the mesher may add points on its edges.
+// No interior edge joins two outline vertices (such chords are split at their midpoints), so that two
+// copies of the mesh sewn along the outline make a manifold surface.
+PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge);
+
+// Splits every interior edge whose two ends lie on the outline (`on_outline`, resized with the mesh).
+void split_outline_chords(PlanarMesh& mesh, std::vector<uint8_t>& on_outline);
+
+}  // namespace plushie

@@ -1,0 +1,322 @@
+#include "engine/geom/polyline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace plushie {
+
+namespace {
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+int orient(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const double v = cross(b - a, c - a);
+  return (v > 0) - (v < 0);
+}
+
+bool on_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= p.y() &&
+         p.y() <= std::max(a.y(), b.y());
+}
+
+bool segments_intersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                        const Eigen::Vector2d& d) {
+  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (o1 != o2 && o3 != o4) return true;
+  if (o1 == 0 && on_segment(a, b, c)) return true;
+  if (o2 == 0 && on_segment(a, b, d)) return true;
+  if (o3 == 0 && on_segment(c, d, a)) return true;
+  if (o4 == 0 && on_segment(c, d, b)) return true;
+  return false;
+}
+
+Eigen::Vector2d closest_on_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  double t = l2 > 0 ? (p - a).dot(ab) / l2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return a + t * ab;
+}
+
+double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (closest_on_segment(p, a, b) - p).norm();
+}
+
+// Sweep over segments sorted by their smallest x; calls hit(i, j) for each pair whose boxes overlap.
+template <class Fn>
+bool any_box_overlap(const Polyline2& pts, int nseg, bool closed, Fn&& test) {
+  const int n = static_cast<int>(pts.size());
+  auto seg_b = [&](int i) { return closed ? (i + 1) % n : i + 1; };
+  std::vector<int> order(nseg);
+  std::iota(order.begin(), order.end(), 0);
+  auto xmin = [&](int i) { return std::min(pts[i].x(), pts[seg_b(i)].x()); };
+  auto xmax = [&](int i) { return std::max(pts[i].x(), pts[seg_b(i)].x()); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return xmin(a) < xmin(b); });
+  for (int oi = 0; oi < nseg; ++oi) {
+    const int i = order[oi];
+    const double ximax = xmax(i);
+    const double yimin = std::min(pts[i].y(), pts[seg_b(i)].y()), yimax = std::max(pts[i].y(), pts[seg_b(i)].y());
+    for (int oj = oi + 1; oj < nseg && xmin(order[oj]) <= ximax; ++oj) {
+      const int j = order[oj];
+      const double yjmin = std::min(pts[j].y(), pts[seg_b(j)].y()), yjmax = std::max(pts[j].y(), pts[seg_b(j)].y());
+      if (yjmax < yimin || yjmin > yimax) continue;
+      if (test(std::min(i, j), std::max(i, j))) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+double triangle_area(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  return 0.5 * cross(b - a, c - a);
+}
+
+double signed_area(const Polyline2& closed) {
+  double a = 0.0;
+  const size_t n = closed.size();
+  for (size_t i = 0; i < n; ++i) a += cross(closed[i], closed[(i + 1) % n]);
+  return 0.5 * a;
+}
+
+Eigen::Vector2d polygon_centroid(const Polyline2& closed) {
+  Eigen::Vector2d c(0, 0);
+  double a = 0.0;
+  const size_t n = closed.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double w = cross(closed[i], closed[(i + 1) % n]);
+    a += w;
+    c += w * (closed[i] + closed[(i + 1) % n]);
+  }
+  if (std::abs(a) < 1e-300) {
+    for (const auto& p : closed) c += p;
+    return n ? Eigen::Vector2d(c / static_cast<double>(n)) : c;
+  }
+  return c / (3.0 * a);
+}
+
+double perimeter(const Polyline2& closed) {
+  double l = 0.0;
+  for (size_t i = 0; i < closed.size(); ++i) l += (closed[(i + 1) % closed.size()] - closed[i]).norm();
+  return l;
+}
+
+double open_length(const Polyline2& open) {
+  double l = 0.0;
+  for (size_t i = 1; i < open.size(); ++i) l += (open[i] - open[i - 1]).norm();
+  return l;
+}
+
+namespace {
+
+// Edges of a closed polygon that touch a non-adjacent edge (or fold back onto a neighbour).
+std::vector<int> crossing_edges_impl(const Polyline2& closed, bool stop_at_first) {
+  const int n = static_cast<int>(closed.size());
+  std::vector<int> hits;
+  any_box_overlap(closed, n, true, [&](int i, int j) {
+    bool hit;
+    if (j == i + 1 || (i == 0 && j == n - 1)) {
+      // Adjacent edges share a vertex; they only conflict when they fold back onto each other.
+      const int shared = (j == i + 1) ? j : 0;
+      const int a = (j == i + 1) ? i : n - 1;
+      const int b = (j == i + 1) ? (j + 1) % n : 1;
+      const Eigen::Vector2d u = closed[a] - closed[shared], v = closed[b] - closed[shared];
+      hit = std::abs(cross(u, v)) <= 1e-14 * u.norm() * v.norm() && u.dot(v) > 0;
+    } else {
+      hit = segments_intersect(closed[i], closed[(i + 1) % n], closed[j], closed[(j + 1) % n]);
+    }
+    if (hit) {
+      hits.push_back(i);
+      hits.push_back(j);
+    }
+    return hit && stop_at_first;
+  });
+  std::sort(hits.begin(), hits.end());
+  hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+  return hits;
+}
+
+}  // namespace
+
+bool is_simple_polygon(const Polyline2& closed) {
+  return closed.size() >= 3 && crossing_edges_impl(closed, true).empty();
+}
+
+std::vector<int> crossing_edges(const Polyline2& closed) { return crossing_edges_impl(closed, false); }
+
+std::pair<int, int> first_self_intersection(const Polyline2& open) {
+  const int nseg = static_cast<int>(open.size()) - 1;
+  std::pair<int, int> best{-1, -1};
+  if (nseg < 2) return best;
+  any_box_overlap(open, nseg, false, [&](int i, int j) {
+    if (j == i + 1) return false;
+    if (segments_intersect(open[i], open[i + 1], open[j], open[j + 1])) {
+      if (best.first < 0 || i < best.first || (i == best.first && j > best.second)) best = {i, j};
+    }
+    return false;
+  });
+  return best;
+}
+
+Polyline2 resample_closed(const Polyline2& closed, double spacing, int min_points) {
+  const double total = perimeter(closed);
+  const int n = std::max(min_points, static_cast<int>(std::lround(total / spacing)));
+  const double step = total / n;
+  Polyline2 out;
+  out.reserve(n);
+  size_t seg = 0;
+  double seg_start = 0.0;  // arc length at closed[seg]
+  for (int k = 0; k < n; ++k) {
+    const double s = k * step;
+    while (true) {
+      const double len = (closed[(seg + 1) % closed.size()] - closed[seg]).norm();
+      if (s <= seg_start + len || seg + 1 >= closed.size()) {
+        const double t = len > 0 ? std::clamp((s - seg_start) / len, 0.0, 1.0) : 0.0;
+        out.push_back(closed[seg] + t * (closed[(seg + 1) % closed.size()] - closed[seg]));
+        break;
+      }
+      seg_start += len;
+      ++seg;
+    }
+  }
+  return out;
+}
+
+Polyline2 remove_duplicates(const Polyline2& pts, double eps, bool closed) {
+  Polyline2 out;
+  for (const auto& p : pts)
+    if (out.empty() || (p - out.back()).norm() > eps) out.push_back(p);
+  while (closed && out.size() > 1 && (out.front() - out.back()).norm() <= eps) out.pop_back();
+  return out;
+}
+
+std::vector<double> arc_length_fractions(const Polyline2& closed) {
+  const size_t n = closed.size();
+  std::vector<double> f(n, 0.0);
+  for (size_t i = 1; i < n; ++i) f[i] = f[i - 1] + (closed[i] - closed[i - 1]).norm();
+  const double total = f[n - 1] + (closed[0] - closed[n - 1]).norm();
+  if (total > 0)
+    for (double& v : f) v /= total;
+  return f;
+}
+
+Polyline2 redistribute_closed(const Polyline2& closed, const std::vector<double>& fractions) {
+  const size_t n = closed.size();
+  const std::vector<double> have = arc_length_fractions(closed);
+  Polyline2 out(n);
+  size_t seg = 0;  // closed[seg] .. closed[seg+1] holds the current target
+  for (size_t k = 0; k < n; ++k) {
+    const double t = fractions[k];
+    while (seg + 1 < n && have[seg + 1] < t) ++seg;
+    const double a = have[seg], b = seg + 1 < n ? have[seg + 1] : 1.0;
+    const double u = b > a ? std::clamp((t - a) / (b - a), 0.0, 1.0) : 0.0;
+    out[k] = closed[seg] + u * (closed[(seg + 1) % n] - closed[seg]);
+  }
+  return out;
+}
+
+bool point_in_polygon(const Eigen::Vector2d& p, const Polyline2& closed) {
+  bool inside = false;
+  const size_t n = closed.size();
+  for (size_t i = 0, j = n - 1; i < n; j = i++) {
+    const auto& a = closed[i];
+    const auto& b = closed[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed) {
+  double best = INFINITY;
+  for (size_t i = 0; i < closed.size(); ++i)
+    best = std::min(best, point_segment_distance(p, closed[i], closed[(i + 1) % closed.size()]));
+  return best;
+}
+
+Polyline2 smooth_closed(const Polyline2& closed, double weight) {
+  const size_t n = closed.size();
+  Polyline2 out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d avg = 0.25 * closed[(i + n - 1) % n] + 0.5 * closed[i] + 0.25 * closed[(i + 1) % n];
+    out[i] = (1.0 - weight) * closed[i] + weight * avg;
+  }
+  return out;
+}
+
+PolygonDistance::PolygonDistance(Polyline2 closed) : poly_(std::move(closed)) {
+  const int n = static_cast<int>(poly_.size());
+  Eigen::Vector2d lo = poly_[0], hi = poly_[0];
+  double mean_len = 0.0;
+  for (int i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(poly_[i]);
+    hi = hi.cwiseMax(poly_[i]);
+    mean_len += (poly_[(i + 1) % n] - poly_[i]).norm();
+  }
+  mean_len /= n;
+  const Eigen::Vector2d ext = hi - lo;
+  cell_ = std::max({mean_len * 4.0, ext.maxCoeff() / 256.0, 1e-9});
+  lo_ = lo;
+  nx_ = static_cast<int>(ext.x() / cell_) + 1;
+  ny_ = static_cast<int>(ext.y() / cell_) + 1;
+  std::vector<std::vector<int>> cells(static_cast<size_t>(nx_) * ny_);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = poly_[i], b = poly_[(i + 1) % n];
+    const int x0 = static_cast<int>((std::min(a.x(), b.x()) - lo_.x()) / cell_);
+    const int x1 = static_cast<int>((std::max(a.x(), b.x()) - lo_.x()) / cell_);
+    const int y0 = static_cast<int>((std::min(a.y(), b.y()) - lo_.y()) / cell_);
+    const int y1 = static_cast<int>((std::max(a.y(), b.y()) - lo_.y()) / cell_);
+    for (int cx = std::max(0, x0); cx <= std::min(nx_ - 1, x1); ++cx)
+      for (int cy = std::max(0, y0); cy <= std::min(ny_ - 1, y1); ++cy) cells[cy * nx_ + cx].push_back(i);
+  }
+  cell_start_.assign(cells.size() + 1, 0);
+  for (size_t c = 0; c < cells.size(); ++c) cell_start_[c + 1] = cell_start_[c] + static_cast<int>(cells[c].size());
+  for (const auto& c : cells) cell_edges_.insert(cell_edges_.end(), c.begin(), c.end());
+}
+
+double PolygonDistance::distance(const Eigen::Vector2d& p) const { return (closest_point(p) - p).norm(); }
+
+Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
+  const int n = static_cast<int>(poly_.size());
+  const int cx = static_cast<int>(std::floor((p.x() - lo_.x()) / cell_));
+  const int cy = static_cast<int>(std::floor((p.y() - lo_.y()) / cell_));
+  double best = INFINITY;
+  Eigen::Vector2d best_q = poly_[0];
+  auto consider = [&](int i) {
+    const Eigen::Vector2d q = closest_on_segment(p, poly_[i], poly_[(i + 1) % n]);
+    const double d = (q - p).norm();
+    if (d < best) {
+      best = d;
+      best_q = q;
+    }
+  };
+  if (cx < -2 || cy < -2 || cx > nx_ + 1 || cy > ny_ + 1) {
+    for (int i = 0; i < n; ++i) consider(i);
+    return best_q;
+  }
+  // Grow rings of cells until the ring's inner distance exceeds the best found.
+  for (int r = 0;; ++r) {
+    if (best < (r - 1) * cell_) break;
+    bool any_cell = false;
+    for (int gx = cx - r; gx <= cx + r; ++gx) {
+      for (int gy = cy - r; gy <= cy + r; ++gy) {
+        if (std::max(std::abs(gx - cx), std::abs(gy - cy)) != r) continue;
+        if (gx < 0 || gy < 0 || gx >= nx_ || gy >= ny_) continue;
+        any_cell = true;
+        const int c = gy * nx_ + gx;
+        for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) consider(cell_edges_[k]);
+      }
+    }
+    const bool beyond_grid = cx - r < 0 && cy - r < 0 && cx + r >= nx_ && cy + r >= ny_;
+    if (!any_cell && beyond_grid) break;
+  }
+  return best_q;
+}
+
+double PolygonDistance::signed_distance(const Eigen::Vector2d& p) const {
+  const double d = distance(p);
+  return point_in_polygon(p, poly_) ? d : -d;
+}
+
+}  // namespace plushie

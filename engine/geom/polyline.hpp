@@ -1,0 +1,57 @@
+#pragma once
+// 2D polyline and polygon helpers used by strokes and patch outlines. Closed polylines are stored without
+// repeating the first point.
+#include <Eigen/Core>
+#include <vector>
+
+namespace plushie {
+
+using Polyline2 = std::vector<Eigen::Vector2d>;
+
+double triangle_area(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
+double signed_area(const Polyline2& closed);  // > 0 when counter-clockwise
+double perimeter(const Polyline2& closed);
+Eigen::Vector2d polygon_centroid(const Polyline2& closed);  // area centroid
+double open_length(const Polyline2& open);
+// True when no two non-adjacent edges of the closed polygon touch (and it has >= 3 points).
+bool is_simple_polygon(const Polyline2& closed);
+// Indices of the edges (edge i runs from point i to i+1) that cross another edge of the closed polygon.
+std::vector<int> crossing_edges(const Polyline2& closed);
+// Indices (i, j), i < j, of the first pair of non-adjacent intersecting segments of an open polyline
+// (segment i runs from point i to i+1), or (-1, -1) when it has none.
+std::pair<int, int> first_self_intersection(const Polyline2& open);
+// Evenly spaced points along the closed polygon, spacing about `spacing` (at least `min_points`).
+Polyline2 resample_closed(const Polyline2& closed, double spacing, int min_points = 8);
+// Drops consecutive points closer than eps (and the last point when it repeats the first).
+Polyline2 remove_duplicates(const Polyline2& pts, double eps, bool closed);
+// Arc-length position of each vertex of a closed polyline as a fraction of its perimeter (first is 0).
+std::vector<double> arc_length_fractions(const Polyline2& closed);
+// Moves the vertices along the closed polyline they form so that vertex k sits at arc-length fraction
+// fractions[k] (measured from vertex 0, which stays put).
+Polyline2 redistribute_closed(const Polyline2& closed, const std::vector<double>& fractions);
+bool point_in_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
+// Closest distance from p to the closed polygon's edges.
+double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
+// One pass of (1/4, 1/2, 1/4) smoothing of a closed polyline, blended by `weight` in [0, 1].
+Polyline2 smooth_closed(const Polyline2& closed, double weight);
+
+// Closest-point queries against a fixed closed polygon, bucketed on a uniform grid so that each query
+// looks at the few nearby edges only.
+class PolygonDistance {
+ public:
+  explicit PolygonDistance(Polyline2 closed);
+  double distance(const Eigen::Vector2d& p) const;
+  Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
+  // Positive inside the polygon, negative outside.
+  double signed_distance(const Eigen::Vector2d& p) const;
+  const Polyline2& polygon() const { return poly_; }
+
+ private:
+  Polyline2 poly_;
+  Eigen::Vector2d lo_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<int> cell_start_, cell_edges_;
+};
+
+}  // namespace plushie

@@ -1,0 +1,34 @@
+#pragma once
+// The design file (interface.md): {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ]}.
+// parse_design checks the envelope; each op's own fields are checked by its plugin when it is built.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/core/model.hpp"
+#include "engine/op/operation.hpp"
+#include "engine/op/runner.hpp"
+
+namespace plushie {
+
+struct Design {
+  double edge_length = 0.0;  // 0: chosen by the first op
+  std::vector<nlohmann::json> ops;
+};
+
+// Throws InputError with a JSON path (or the parser's line and column) for anything malformed.
+Design parse_design(std::string_view text);
+// Reads the file (at most params::kMaxFileBytes) and parses it.
+Design load_design_file(const std::string& path);
+nlohmann::json design_to_json(const Design& design);
+
+struct Replay {
+  Model model;
+  std::vector<OpReport> reports;
+};
+
+// Builds and runs every op in order. Errors are InputError("op I (NAME): what") with I the 0-based index.
+Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options);
+
+}  // namespace plushie

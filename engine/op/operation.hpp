@@ -1,0 +1,68 @@
+#pragma once
+// The operation plugin interface. An operation turns one user input (a stroke, a pick, a drag) into a new
+// pattern. The engine drives every operation the same way (engine/op/runner.cpp):
+//
+//   construct(model)  -> simulate to equilibrium -> fit(model) -> simulate -> fit -> ... until fit says done
+//
+// construct builds or edits patches and seams and sets the 3D positions, then calls model.compile();
+// fit makes one adjustment of the pattern geometry (not its topology) so that the next equilibrium is
+// closer to what the user drew, then calls model.update_rest_lengths(). Operations that need no fitting
+// (seam insertion, say) return done from their first fit.
+//
+// Plugins live in ops/<name>/ and register themselves in a generated list (ops/CMakeLists.txt); nothing
+// in engine/ names a plugin. docs/adding-an-operation.md walks through ops/create.
+#include <functional>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <string_view>
+
+#include "engine/core/model.hpp"
+#include "engine/core/view.hpp"
+
+namespace plushie {
+
+// What an operation is built from: its JSON object in the design file (already checked to be an object
+// with "op" naming it) and the view it was drawn in.
+struct OpInput {
+  const nlohmann::json& params;
+  View view;
+  std::string path;  // JSON path of params in the design file, for error messages ("$.ops[2]")
+};
+
+struct FitStatus {
+  bool done = false;        // stop iterating after this step
+  bool converged = false;   // the goal was reached (false: gave up, see note)
+  double error_mean = 0.0;  // fit error to the op's input, cm
+  double error_max = 0.0;
+  std::string note;         // why it gave up, or what the user should know
+};
+
+class Operation {
+ public:
+  virtual ~Operation() = default;
+  virtual std::string_view name() const = 0;
+  // Throws InputError when the input does not fit the model (e.g. a cut stroke that misses it).
+  virtual void construct(Model& model) = 0;
+  virtual FitStatus fit(Model& model) = 0;
+};
+
+// Builds an operation from its input; throws InputError naming the bad field.
+using OperationFactory = std::function<std::unique_ptr<Operation>(const OpInput&)>;
+
+class OperationRegistry {
+ public:
+  void add(std::string name, std::string summary, OperationFactory factory);
+  bool contains(std::string_view name) const;
+  std::unique_ptr<Operation> make(std::string_view name, const OpInput& input) const;
+  struct Entry {
+    std::string name, summary;
+    OperationFactory factory;
+  };
+  const std::vector<Entry>& entries() const { return entries_; }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+}  // namespace plushie

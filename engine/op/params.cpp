@@ -1,0 +1,81 @@
+#include "engine/op/params.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "engine/core/error.hpp"
+
+namespace plushie::params {
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+void check_fields(const nlohmann::json& obj, std::initializer_list<std::string_view> allowed, const std::string& path) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || it.key() == a;
+    if (!ok) {
+      std::string names;
+      for (auto a : allowed) names += (names.empty() ? "" : ", ") + std::string(a);
+      throw InputError(path + "." + it.key() + ": unknown field (expected one of: " + names + ")");
+    }
+  }
+}
+
+Polyline2 read_stroke(const nlohmann::json& obj, const char* key, const std::string& path) {
+  const std::string p = path + "." + key;
+  auto it = obj.find(key);
+  if (it == obj.end()) throw InputError(p + ": missing (a list of [x, y] points)");
+  if (!it->is_array()) throw InputError(p + ": not a list of [x, y] points");
+  if (it->size() > kMaxStrokePoints)
+    throw InputError(p + ": " + std::to_string(it->size()) + " points, more than the limit of " +
+                     std::to_string(kMaxStrokePoints));
+  Polyline2 out;
+  out.reserve(it->size());
+  for (size_t i = 0; i < it->size(); ++i) {
+    const auto& q = (*it)[i];
+    const std::string qp = p + "[" + std::to_string(i) + "]";
+    if (!q.is_array() || q.size() != 2) throw InputError(qp + ": not an [x, y] point");
+    double c[2];
+    for (int k = 0; k < 2; ++k) {
+      if (!q[k].is_number()) throw InputError(qp + ": coordinate " + std::to_string(k) + " is not a number");
+      c[k] = q[k].get<double>();
+      if (!std::isfinite(c[k])) throw InputError(qp + ": coordinate is not finite");
+      if (std::abs(c[k]) > kMaxCoordinate)
+        throw InputError(qp + ": coordinate " + fmt(c[k]) + " cm is outside the limit of +-" + fmt(kMaxCoordinate) + " cm");
+    }
+    out.emplace_back(c[0], c[1]);
+  }
+  return out;
+}
+
+double read_number(const nlohmann::json& obj, const char* key, const std::string& path, double lo, double hi,
+                   double fallback) {
+  auto it = obj.find(key);
+  if (it == obj.end()) return fallback;
+  const std::string p = path + "." + key;
+  if (!it->is_number()) throw InputError(p + ": not a number");
+  const double v = it->get<double>();
+  if (!std::isfinite(v) || v < lo || v > hi)
+    throw InputError(p + ": " + fmt(v) + " is outside the allowed range [" + fmt(lo) + ", " + fmt(hi) + "]");
+  return v;
+}
+
+View read_view(const nlohmann::json& obj, const std::string& path) {
+  auto it = obj.find("view");
+  if (it == obj.end()) return {};
+  const std::string p = path + ".view";
+  if (!it->is_object()) throw InputError(p + ": not an object like {\"yaw\": 0, \"pitch\": 0}");
+  check_fields(*it, {"yaw", "pitch"}, p);
+  View v;
+  v.yaw_deg = read_number(*it, "yaw", p, -360.0, 360.0, 0.0);
+  v.pitch_deg = read_number(*it, "pitch", p, -90.0, 90.0, 0.0);
+  return v;
+}
+
+}  // namespace plushie::params

@@ -1,0 +1,33 @@
+#pragma once
+// Reading and checking the fields of a design file. Every check throws InputError with the field's JSON
+// path, so a message reads like `ops[2].stroke[14]: not a number`. The limits are documented in
+// docs/design-file.md.
+#include <nlohmann/json.hpp>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+
+#include "engine/core/view.hpp"
+#include "engine/geom/polyline.hpp"
+
+namespace plushie::params {
+
+inline constexpr double kMaxCoordinate = 10000.0;      // cm: strokes stay within +-100 m
+inline constexpr size_t kMaxStrokePoints = 100000;
+inline constexpr size_t kMaxOps = 10000;
+inline constexpr size_t kMaxFileBytes = 64u << 20;     // 64 MiB
+inline constexpr double kMinEdgeLength = 1e-3;         // cm
+inline constexpr double kMaxEdgeLength = 1000.0;       // cm
+inline constexpr double kMaxVertices = 2.0e6;          // estimated cloth vertices of one operation
+
+// Throws when obj has a key not in allowed.
+void check_fields(const nlohmann::json& obj, std::initializer_list<std::string_view> allowed, const std::string& path);
+// A list of [x, y] points, each finite and within kMaxCoordinate; at most kMaxStrokePoints.
+Polyline2 read_stroke(const nlohmann::json& obj, const char* key, const std::string& path);
+// A finite number in [lo, hi]; `fallback` when the key is absent.
+double read_number(const nlohmann::json& obj, const char* key, const std::string& path, double lo, double hi,
+                   double fallback);
+// {"yaw": deg, "pitch": deg}; the front view when absent.
+View read_view(const nlohmann::json& obj, const std::string& path);
+
+}  // namespace plushie::params

@@ -1,0 +1,118 @@
+#include "engine/op/runner.hpp"
+
+#include <oneapi/tbb/flow_graph.h>
+
+#include <chrono>
+#include <exception>
+#include <sstream>
+
+#include "engine/core/error.hpp"
+
+namespace plushie {
+
+namespace flow = tbb::flow;
+
+namespace {
+
+std::string fit_line(std::string_view name, const RunProgress& p, const FitStatus& s) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(3);
+  out << name << ": fit " << p.fit_iterations << ": error mean " << s.error_mean << " cm, max " << s.error_max
+      << " cm, " << p.cycles << " cycles";
+  if (s.done) out << (s.converged ? " (converged)" : " (stopped)");
+  return out.str();
+}
+
+}  // namespace
+
+OpReport run_operation(Model& document, Operation& op, const RunOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Model work = document;
+  PaperCycleSolver solver(options.sim);
+  RunProgress progress;
+  FitStatus last;
+  std::exception_ptr failure;
+  bool finished = false;
+
+  auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
+
+  flow::graph g;
+  using Step = int;
+  using SimNode = flow::multifunction_node<Step, std::tuple<Step, Step>>;
+  using FitNode = flow::multifunction_node<Step, std::tuple<Step>>;
+
+  flow::function_node<Step, Step> construct(g, flow::serial, [&](Step s) -> Step {
+    try {
+      op.construct(work);
+      if (!work.mesh.all_finite()) throw NumericalError("construct produced non-finite positions");
+      solver.reset(work.mesh);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    return s;
+  });
+
+  int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
+  SimNode simulate(g, flow::serial, [&](Step s, SimNode::output_ports_type& out) {
+    if (failure) return;
+    try {
+      if (cancelled()) throw Cancelled();
+      const SimStatus st = solver.run(work.mesh, options.chunk_cycles);
+      progress.cycles = cycles_before_reset + st.cycles;
+      progress.at_equilibrium = st.converged || st.exhausted;
+      if (options.on_shape) options.on_shape(work, progress);
+      if (progress.at_equilibrium) std::get<1>(out).try_put(s);
+      else std::get<0>(out).try_put(s);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+
+  FitNode fit(g, flow::serial, [&](Step s, FitNode::output_ports_type& out) {
+    if (failure) return;
+    try {
+      if (cancelled()) throw Cancelled();
+      progress.cycles = cycles_before_reset + solver.status().cycles;
+      ++progress.fit_iterations;
+      last = op.fit(work);
+      progress.error_mean = last.error_mean;
+      progress.error_max = last.error_max;
+      if (options.log) options.log(fit_line(op.name(), progress, last));
+      if (last.done) {
+        finished = true;
+        return;
+      }
+      cycles_before_reset += solver.status().cycles;
+      solver.reset(work.mesh);  // rest lengths changed: a new equilibrium, warm-started from this shape
+      std::get<0>(out).try_put(s + 1);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+
+  flow::make_edge(construct, simulate);
+  flow::make_edge(flow::output_port<0>(simulate), simulate);
+  flow::make_edge(flow::output_port<1>(simulate), fit);
+  flow::make_edge(flow::output_port<0>(fit), simulate);
+
+  construct.try_put(0);
+  g.wait_for_all();
+
+  if (failure) std::rethrow_exception(failure);
+  if (!finished) throw std::logic_error("operation graph stopped without finishing");
+
+  OpReport rep;
+  rep.name = std::string(op.name());
+  rep.converged = last.converged;
+  rep.iterations = progress.fit_iterations;
+  rep.cycles = progress.cycles;
+  rep.error_mean = last.error_mean;
+  rep.error_max = last.error_max;
+  rep.note = last.note;
+  rep.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  document = std::move(work);
+  return rep;
+}
+
+}  // namespace plushie

@@ -1,0 +1,57 @@
+#pragma once
+// Runs one operation on a document: construct -> (simulate <-> fit until done), as a small oneTBB flow
+// graph so that a frontend can watch intermediate shapes and cancel. The document changes only if the
+// whole operation succeeds: the graph works on a copy that is swapped in at the end.
+//
+//   [construct] --> [simulate] --(not yet at equilibrium: next chunk)--> [simulate]
+//                       |
+//                       +--(equilibrium)--> [fit] --(not done)--> [simulate]
+//                                             +----(done)------> (finish)
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "engine/core/model.hpp"
+#include "engine/op/operation.hpp"
+#include "engine/sim/paper_cycle.hpp"
+
+namespace plushie {
+
+struct RunProgress {
+  int fit_iterations = 0;
+  int64_t cycles = 0;          // simulation cycles since construct
+  bool at_equilibrium = false;
+  double error_mean = 0.0, error_max = 0.0;
+};
+
+struct RunOptions {
+  PaperCycleParams sim;
+  int chunk_cycles = 100;   // cycles between observer calls and cancellation checks
+  const std::atomic<bool>* cancel = nullptr;
+  // Called on the graph's worker thread after every chunk with the working model (read-only).
+  std::function<void(const Model&, const RunProgress&)> on_shape;
+  // One line per fit iteration (the CLI prints them to stderr).
+  std::function<void(const std::string&)> log;
+};
+
+struct OpReport {
+  std::string name;
+  bool converged = false;
+  int iterations = 0;
+  int64_t cycles = 0;
+  double wall_ms = 0.0;
+  double error_mean = 0.0, error_max = 0.0;
+  std::string note;
+};
+
+class Cancelled : public std::runtime_error {
+ public:
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
+// Throws what construct or fit threw (InputError, NumericalError) or Cancelled; `document` is then
+// untouched.
+OpReport run_operation(Model& document, Operation& op, const RunOptions& options);
+
+}  // namespace plushie

@@ -1,0 +1,82 @@
+#pragma once
+// The paper's simulation cycle (section 3.1): one pressure step along the faces' normals, then
+// `stretch_iterations` stretch-only edge iterations, repeated until the shape stops drifting; then a
+// projection that removes the residual stretch the cycle leaves.
+//
+// Why alpha is relative: the paper's alpha = 0.02 is a length. On a disc of radius 1 cm that is far
+// more than the edge step can undo in ten iterations (edges end up to +198% long), and it would behave
+// differently at every resolution. Here alpha = pressure_step x mean rest length, so each cycle moves a
+// vertex by the same fraction of an edge at any mesh size.
+//
+// Why a projection at the end: at the cycle's equilibrium each pressure step is undone by the edge step,
+// which needs a residual stretch roughly proportional to alpha (measured on examples/bear.json at 1.4k
+// vertices: 15% at alpha = 1% of an edge, 5.7% at 0.3%, 1.8% at 0.05%, the last after 3,300 cycles). The
+// stuffed shape is the limit alpha -> 0. Reaching it by shrinking alpha is slow, because the shape creeps
+// by at most alpha per cycle; instead, once the cycle has converged, stretch sweeps without pressure
+// (over-relaxed, `projection_beta`) pull the over-long edges back until none exceeds stretch_limit. On the
+// bear this takes 40 to 110 cycles' worth of sweeps and ends at the same volume as the slow anneal
+// (1,291 vs 1,284 cm^3, the anneal stopping at 1.8% stretch instead of 3%).
+//
+// Convergence: every `window` cycles the solver compares the positions with those at the window's start.
+// At the equilibrium each cycle still moves vertices by about alpha, but the net drift tends to 0; the
+// cycle has converged when the largest drift per cycle over a window is below drift_tolerance x alpha.
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/sim_mesh.hpp"
+#include "engine/sim/workspace.hpp"
+
+namespace plushie {
+
+struct PaperCycleParams {
+  double pressure_step = 0.02;    // alpha as a fraction of the mean rest length
+  double beta = 1.0;              // weight of the edge step within a cycle (paper: 1)
+  int stretch_iterations = 10;    // edge iterations per cycle (paper: 10)
+  bool gauss_seidel = true;       // colour-by-colour sweeps instead of Jacobi iterations
+  int window = 20;                // cycles between drift measurements
+  double drift_tolerance = 0.1;  // the cycle has converged when drift per cycle < drift_tolerance x alpha
+  double stretch_limit = 0.03;    // the projection stops once no edge is longer than rest x (1 + this)
+  double projection_beta = 1.9;   // over-relaxation of the projection's sweeps
+  int max_projection_sweeps = 20000;
+  int max_cycles = 20000;         // per equilibrium, a guard against non-termination
+};
+
+struct SimStatus {
+  int64_t cycles = 0;          // cycles run since the last reset(), projection sweeps counted as 1/10 each
+  int64_t projection_sweeps = 0;
+  bool converged = false;      // equilibrium reached and stretch within the limit
+  bool exhausted = false;      // a guard stopped it first
+  double drift = 0.0;          // last measured drift per cycle, in units of alpha
+  double max_stretch = 0.0;    // measured at the end
+};
+
+class PaperCycleSolver {
+ public:
+  explicit PaperCycleSolver(PaperCycleParams params = {}) : params_(params) {}
+
+  // Starts a new equilibrium search on mesh (after a compile or a rest-length change), from its current
+  // shape: a warm start when a fit step changed the pattern a little. (A smaller pressure step for warm
+  // starts was measured and is slower: the shape creeps by at most alpha per cycle.)
+  void reset(const SimMesh& mesh);
+  // One cycle: pressure then the edge iterations.
+  void cycle(SimMesh& mesh);
+  // Runs at most `budget` cycles; stops early on convergence. Throws NumericalError on NaN.
+  SimStatus run(SimMesh& mesh, int64_t budget);
+  const SimStatus& status() const { return status_; }
+  float alpha() const { return alpha_; }
+  const PaperCycleParams& params() const { return params_; }
+
+ private:
+  PaperCycleParams params_;
+  SimWorkspace ws_;
+  float alpha_ = 0.0f;
+  SimStatus status_;
+  bool cycle_converged_ = false;
+  int since_snapshot_ = 0;
+  std::vector<float> sx_, sy_, sz_;
+  void snapshot(const SimMesh& mesh);
+  double max_drift(const SimMesh& mesh) const;
+  void project(SimMesh& mesh, int64_t budget);
+};
+
+}  // namespace plushie

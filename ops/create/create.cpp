@@ -1,0 +1,377 @@
+#include "ops/create/create.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "engine/core/error.hpp"
+#include "engine/geom/mesher.hpp"
+#include "engine/op/params.hpp"
+
+namespace plushie::ops {
+
+namespace {
+
+double median_spacing(const Polyline2& pts) {
+  std::vector<double> d;
+  for (size_t i = 1; i < pts.size(); ++i) d.push_back((pts[i] - pts[i - 1]).norm());
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+Eigen::Vector2d segment_intersection(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                                     const Eigen::Vector2d& d) {
+  const Eigen::Vector2d r = b - a, s = d - c;
+  const double den = r.x() * s.y() - r.y() * s.x();
+  if (std::abs(den) < 1e-300) return 0.5 * (b + c);
+  const double t = ((c - a).x() * s.y() - (c - a).y() * s.x()) / den;
+  return a + std::clamp(t, 0.0, 1.0) * r;
+}
+
+// Outward unit normal of a counter-clockwise closed outline at vertex k.
+Eigen::Vector2d outward_normal(const std::vector<Eigen::Vector2d>& loop, size_t k) {
+  const size_t n = loop.size();
+  const Eigen::Vector2d t = loop[(k + 1) % n] - loop[(k + n - 1) % n];
+  Eigen::Vector2d nrm(t.y(), -t.x());
+  const double l = nrm.norm();
+  return l > 0 ? Eigen::Vector2d(nrm / l) : Eigen::Vector2d(0, 0);
+}
+
+Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
+
+}  // namespace
+
+Polyline2 prepare_silhouette(const Polyline2& raw) {
+  if (raw.size() < 3) throw InputError("the stroke has fewer than three points");
+  Eigen::Vector2d lo = raw[0], hi = raw[0];
+  for (const auto& p : raw) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = (hi - lo).norm();
+  if (!(size > 1e-2)) throw InputError("the stroke is too small (under 0.1 mm across) to enclose a shape");
+  Polyline2 pts = remove_duplicates(raw, 1e-9 * size, false);
+  if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
+
+  // A hand often overshoots: the end crosses the beginning. Keep the loop between the crossing points
+  // when the crossing lies near both ends.
+  const double length = open_length(pts);
+  auto [i, j] = first_self_intersection(pts);
+  if (i >= 0) {
+    Polyline2 head(pts.begin(), pts.begin() + i + 1), tail(pts.begin() + j + 1, pts.end());
+    const double before = open_length(head), after = open_length(tail) + (pts[j + 1] - pts[j]).norm();
+    if (before > 0.1 * length || after > 0.1 * length)
+      throw InputError("the stroke crosses itself; draw the silhouette as one loop");
+    Polyline2 loop;
+    loop.push_back(segment_intersection(pts[i], pts[i + 1], pts[j], pts[j + 1]));
+    loop.insert(loop.end(), pts.begin() + i + 1, pts.begin() + j + 1);
+    pts = remove_duplicates(loop, 1e-9 * size, true);
+  } else {
+    // Closed when the gap between its ends is small against the stroke or against its point spacing (a
+    // polygon given by its corners does not repeat its first point).
+    const double gap = (pts.back() - pts.front()).norm();
+    if (gap > std::max(0.15 * length, 2.5 * median_spacing(pts)))
+      throw InputError("the stroke is not closed: its ends are " + std::to_string(gap) +
+                       " cm apart; draw the silhouette as a closed loop");
+    pts = remove_duplicates(pts, 1e-9 * size, true);
+  }
+  if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
+  if (!is_simple_polygon(pts)) throw InputError("the stroke crosses itself; draw the silhouette as one loop");
+  const double area = signed_area(pts);
+  const double per = perimeter(pts);
+  if (std::abs(area) < 1e-3 * per * per) throw InputError("the stroke encloses almost no area");
+  if (area < 0) std::reverse(pts.begin(), pts.end());
+  return pts;
+}
+
+CreateOperation::CreateOperation(Polyline2 stroke, View view, CreateParams params)
+    : silhouette_(prepare_silhouette(stroke)), view_(view), params_(params) {
+  Eigen::Vector2d lo = silhouette_[0], hi = silhouette_[0];
+  for (const auto& p : silhouette_) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  size_ = (hi - lo).norm();
+}
+
+std::unique_ptr<Operation> CreateOperation::from_input(const OpInput& in) {
+  params::check_fields(in.params, {"op", "stroke", "view"}, in.path);
+  return std::make_unique<CreateOperation>(params::read_stroke(in.params, "stroke", in.path), in.view);
+}
+
+void CreateOperation::construct(Model& model) {
+  if (!model.pattern.patches.empty())
+    throw InputError("create needs an empty canvas: the design already has a model (create must be the first op)");
+  const double area = signed_area(silhouette_);
+  const double per = perimeter(silhouette_);
+
+  // Resolution: an equilateral mesh of edge h has about 2 A / (sqrt(3) h^2) vertices per patch.
+  double h = model.edge_length;
+  if (h <= 0) h = std::sqrt(4.0 * area / (std::sqrt(3.0) * params_.target_vertices));
+  auto estimate = [&](double edge) { return 4.0 * area / (std::sqrt(3.0) * edge * edge); };
+  if (estimate(h) > params::kMaxVertices)
+    throw InputError("edge_length " + std::to_string(h) + " cm gives about " + std::to_string(int64_t(estimate(h))) +
+                     " vertices, more than the limit of " + std::to_string(int64_t(params::kMaxVertices)));
+
+  auto mesh_at = [&](double edge) {
+    Polyline2 outline = resample_closed(silhouette_, edge, 12);
+    if (!is_simple_polygon(outline))
+      throw InputError("the stroke has parts narrower than the edge length " + std::to_string(edge) +
+                       " cm; draw it wider or set a smaller edge_length");
+    return mesh_polygon(outline, edge);
+  };
+  PlanarMesh pm = mesh_at(h);
+  if (model.edge_length <= 0) {
+    // The mesher's edges come out shorter than its bound: correct once from the count it produced.
+    const double n3 = 2.0 * pm.vertices.size() - per / h;
+    if (n3 > 0) {
+      h *= std::sqrt(n3 / params_.target_vertices);
+      pm = mesh_at(h);
+    }
+    model.edge_length = h;
+  }
+
+  // Front: the mesh as drawn. Back: its mirror image (u -> -u) with reversed triangles, so both patches
+  // read counter-clockwise from the fabric's outside. Rim vertices are shared; back interior vertices
+  // get new 3D ids after the front's.
+  const int32_t n = static_cast<int32_t>(pm.vertices.size());
+  Patch front = Patch::from_triangles(model.pattern.next_patch_id, "front", pm.vertices, pm.triangles,
+                                      [&] { std::vector<int32_t> v(n); std::iota(v.begin(), v.end(), 0); return v; }());
+  const auto loops = front.boundary_loops();
+  if (loops.size() != 1) throw NumericalError("the silhouette's mesh has " + std::to_string(loops.size()) + " outlines");
+  rim_ = loops[0];
+  const std::vector<uint8_t> on_rim = front.boundary_flags();
+
+  std::vector<Eigen::Vector2d> back_uv(n);
+  std::vector<int32_t> back_v3(n);
+  int32_t next3d = n;
+  for (int32_t i = 0; i < n; ++i) {
+    back_uv[i] = mirrored(pm.vertices[i]);
+    back_v3[i] = on_rim[i] ? i : next3d++;
+  }
+  std::vector<std::array<int32_t, 3>> back_tris;
+  for (const auto& t : pm.triangles) back_tris.push_back({t[0], t[2], t[1]});
+  front_id_ = model.pattern.next_patch_id++;
+  back_id_ = model.pattern.next_patch_id++;
+  Patch back = Patch::from_triangles(back_id_, "back", back_uv, back_tris, back_v3);
+  front.id = front_id_;
+
+  // Two seams along the rim, split at its highest and lowest points, so each is an open run.
+  size_t top = 0, bottom = 0;
+  for (size_t k = 0; k < rim_.size(); ++k) {
+    if (pm.vertices[rim_[k]].y() > pm.vertices[rim_[top]].y()) top = k;
+    if (pm.vertices[rim_[k]].y() < pm.vertices[rim_[bottom]].y()) bottom = k;
+  }
+  if (top == bottom) bottom = (top + rim_.size() / 2) % rim_.size();
+  auto run = [&](size_t from, size_t to) {
+    std::vector<int32_t> r;
+    for (size_t k = from;; k = (k + 1) % rim_.size()) {
+      r.push_back(rim_[k]);
+      if (k == to) break;
+    }
+    return r;
+  };
+  for (auto [from, to] : {std::pair{top, bottom}, std::pair{bottom, top}}) {
+    Seam s;
+    s.id = model.pattern.next_seam_id++;
+    s.kind = SeamKind::Seam;
+    s.sides[0] = {front_id_, run(from, to)};
+    s.sides[1] = {back_id_, run(from, to)};  // back vertex i sews to front vertex i
+    model.pattern.seams.push_back(std::move(s));
+  }
+  model.pattern.patches.push_back(std::move(front));
+  model.pattern.patches.push_back(std::move(back));
+
+  // The flat two-sided mesh in the plane through the origin facing the viewer.
+  SimMesh& m = model.mesh;
+  m.x.assign(next3d, 0.f);
+  m.y.assign(next3d, 0.f);
+  m.z.assign(next3d, 0.f);
+  for (int32_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d w = view_.to_world(pm.vertices[i].x(), pm.vertices[i].y(), 0.0);
+    for (int32_t v : {i, back_v3[i]}) {
+      m.x[v] = static_cast<float>(w.x());
+      m.y[v] = static_cast<float>(w.y());
+      m.z[v] = static_cast<float>(w.z());
+    }
+  }
+  model.compile();
+
+  relaxer_.emplace(n, pm.triangles, on_rim);
+  tri_area0_.clear();
+  for (const auto& t : model.pattern.patch(front_id_).triangles())
+    tri_area0_.push_back(triangle_area(pm.vertices[t[0]], pm.vertices[t[1]], pm.vertices[t[2]]));
+  {
+    Polyline2 outline;
+    for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
+    rim_spacing_ = arc_length_fractions(outline);
+  }  // the same topology serves the mirrored back patch
+  target_ = std::make_unique<PolygonDistance>(resample_closed(silhouette_, h / 4.0, 32));
+  iteration_ = 0;
+  best_mean_ = INFINITY;
+  since_best_ = 0;
+}
+
+FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
+  st.done = true;
+  st.converged = why.empty() || st.error_max <= params_.realizable_max * size_;
+  st.note = why;
+  if (!st.converged) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << std::fixed << "not realizable with two patches: the model stays up to " << st.error_max
+        << " cm from the stroke near (" << worst_point_.x() << ", " << worst_point_.y() << ") (" << why
+        << "); sharp concavities need more seams";
+    st.note = msg.str();
+  }
+  return st;
+}
+
+void CreateOperation::align_rigidly(SimMesh& m, Polyline2& rim2d) const {
+  const size_t n = rim2d.size();
+  Eigen::Vector2d pc(0, 0), qc(0, 0);
+  Polyline2 q(n);
+  for (size_t k = 0; k < n; ++k) {
+    q[k] = target_->closest_point(rim2d[k]);
+    pc += rim2d[k];
+    qc += q[k];
+  }
+  pc /= static_cast<double>(n);
+  qc /= static_cast<double>(n);
+  double sdot = 0.0, scross = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d a = rim2d[k] - pc, b = q[k] - qc;
+    sdot += a.dot(b);
+    scross += a.x() * b.y() - a.y() * b.x();
+  }
+  const double angle = std::atan2(scross, sdot);
+  Eigen::Matrix2d rot;
+  rot << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  for (auto& p : rim2d) p = rot * (p - pc) + qc;
+  for (int32_t v = 0; v < m.num_vertices(); ++v) {
+    Eigen::Vector3d w = view_.to_view(Eigen::Vector3d(m.x[v], m.y[v], m.z[v]));
+    const Eigen::Vector2d xy = rot * (w.head<2>() - pc) + qc;
+    w = view_.to_world(xy.x(), xy.y(), w.z());
+    m.x[v] = static_cast<float>(w.x());
+    m.y[v] = static_cast<float>(w.y());
+    m.z[v] = static_cast<float>(w.z());
+  }
+}
+
+FitStatus CreateOperation::fit(Model& model) {
+  ++iteration_;
+  Patch& front = model.pattern.patch(front_id_);
+  Patch& back = model.pattern.patch(back_id_);
+  SimMesh& m = model.mesh;
+
+  // The simulation leaves the model free to move as a rigid body (and changing the pattern nudges it);
+  // align the rim with the stroke by one closest-point rigid fit in the view plane (an ICP step) before
+  // comparing shapes.
+  Polyline2 rim2d(rim_.size());
+  for (size_t k = 0; k < rim_.size(); ++k) {
+    const int32_t v = rim_[k];
+    rim2d[k] = view_.to_view(Eigen::Vector3d(m.x[v], m.y[v], m.z[v])).head<2>();
+  }
+  align_rigidly(m, rim2d);
+
+  // Gap between each simulated rim vertex (seen in the view) and the stroke: > 0 inside (grow).
+  std::vector<double> gap(rim_.size());
+  FitStatus st;
+  for (size_t k = 0; k < rim_.size(); ++k) {
+    gap[k] = target_->signed_distance(rim2d[k]);
+    st.error_mean += std::abs(gap[k]);
+    if (std::abs(gap[k]) > st.error_max) {
+      st.error_max = std::abs(gap[k]);
+      worst_point_ = rim2d[k];
+    }
+  }
+  st.error_mean /= static_cast<double>(rim_.size());
+
+  if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_)
+    return finish(st, "");
+  if (st.error_mean < best_mean_ * 0.98) {
+    best_mean_ = st.error_mean;
+    since_best_ = 0;
+  } else if (++since_best_ >= params_.stall_iterations) {
+    return finish(st, "the fit stopped improving");
+  }
+  if (iteration_ >= params_.max_iterations) return finish(st, "the fit reached its iteration limit");
+
+  // Move each outline vertex along its outward normal by its gap (smoothing the moved outline every few
+  // iterations). Where a move would make the outline cross itself or fold a triangle, halve the moves of
+  // the outline vertices involved and try again; vertices that keep failing stay where they are.
+  const std::vector<Eigen::Vector2d> uv0 = front.all_uv();
+  const size_t nr = rim_.size();
+  std::vector<Eigen::Vector2d> outline0(nr), move(nr);
+  for (size_t k = 0; k < nr; ++k) outline0[k] = uv0[rim_[k]];
+  // The simulated rim wrinkles where the cloth is compressed; low-pass the gaps along the outline so the
+  // pattern follows the stroke, not the wrinkles.
+  std::vector<double> step = gap;
+  for (int pass = 0; pass < params_.gap_smoothing_passes; ++pass) {
+    std::vector<double> next(nr);
+    for (size_t k = 0; k < nr; ++k) next[k] = 0.25 * step[(k + nr - 1) % nr] + 0.5 * step[k] + 0.25 * step[(k + 1) % nr];
+    step = std::move(next);
+  }
+  {
+    std::vector<Eigen::Vector2d> moved(nr);
+    for (size_t k = 0; k < nr; ++k) moved[k] = outline0[k] + step[k] * outward_normal(outline0, k);
+    if (params_.smooth_every > 0 && iteration_ % params_.smooth_every == 0)
+      moved = smooth_closed(moved, params_.smooth_weight);
+    // Keep the outline's vertices spread along it as the mesher placed them: moves along converging
+    // normals (in concave parts) would otherwise bunch them up into ever shorter edges.
+    moved = redistribute_closed(moved, rim_spacing_);
+    for (size_t k = 0; k < nr; ++k) move[k] = moved[k] - outline0[k];
+  }
+  std::vector<int32_t> rim_slot(front.num_vertices(), -1);
+  for (size_t k = 0; k < nr; ++k) rim_slot[rim_[k]] = static_cast<int32_t>(k);
+  const auto tris = front.triangles();
+  const double reach = 3.0 * model.edge_length;  // outline vertices blamed for a fold this close to it
+  std::vector<double> scale(nr, 1.0);
+  constexpr int kHalvingAttempts = 6, kAttempts = 16;
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    std::vector<Eigen::Vector2d> outline(nr);
+    for (size_t k = 0; k < nr; ++k) outline[k] = outline0[k] + scale[k] * move[k];
+    std::vector<uint8_t> blame(nr, 0);
+    for (int e : crossing_edges(outline))
+      for (int d = -2; d <= 3; ++d) blame[(e + d + nr) % nr] = 1;  // the crossing edge and two on each side
+    std::vector<Eigen::Vector2d> uv = uv0;
+    bool ok = std::find(blame.begin(), blame.end(), 1) == blame.end();
+    if (ok) {
+      for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
+      relaxer_->relax(uv0, uv);
+      for (const auto& t : tris) {
+        if (triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]) > params_.min_area_ratio * tri_area0_[&t - tris.data()]) continue;
+        ok = false;
+        const Eigen::Vector2d c = (uv0[t[0]] + uv0[t[1]] + uv0[t[2]]) / 3.0;
+        for (size_t k = 0; k < nr; ++k)
+          if ((outline0[k] - c).norm() < reach) blame[k] = 1;
+        for (int32_t v : t)
+          if (rim_slot[v] >= 0) blame[rim_slot[v]] = 1;
+      }
+    }
+    if (ok) {
+      front.set_all_uv(uv);
+      for (int32_t i = 0; i < back.num_vertices(); ++i) back.set_uv(i, mirrored(uv[i]));
+      model.update_rest_lengths();
+      size_t held = 0;
+      for (double sc : scale) held += sc < 0.99;
+      if (held > 0)
+        st.note = std::to_string(held) + " outline points moved less than asked, to keep the patch simple";
+      return st;
+    }
+    // First halve the moves near the trouble, then hold those points still.
+    for (size_t k = 0; k < nr; ++k)
+      if (blame[k]) scale[k] = attempt + 1 < kHalvingAttempts ? 0.5 * scale[k] : 0.0;
+  }
+  // Every move, however small, breaks the patch: stay with the current pattern.
+  return finish(st, "the outline cannot move further without crossing itself or folding the patch");
+}
+
+void register_create(OperationRegistry& registry) {
+  registry.add("create", "a closed silhouette stroke on an empty canvas: two patches sewn at the rim, inflated and fitted",
+               &CreateOperation::from_input);
+}
+
+}  // namespace plushie::ops

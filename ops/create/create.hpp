@@ -1,0 +1,68 @@
+#pragma once
+// The create operation (paper, section 3.2 "Creating a New Model"): a closed silhouette stroke on an
+// empty canvas becomes two patches (front and back) sewn along the rim, inflated, and then fitted so that
+// the inflated rim, seen in the stroke's view, lies on the stroke.
+#include <memory>
+#include <optional>
+
+#include "engine/geom/laplacian.hpp"
+#include "engine/geom/polyline.hpp"
+#include "engine/op/operation.hpp"
+
+namespace plushie::ops {
+
+struct CreateParams {
+  int max_iterations = 40;         // fit iterations before giving up
+  int smooth_every = 5;            // Gaussian smoothing of the outline every this many iterations (paper: 5)
+  double smooth_weight = 0.5;      // blend of the (1/4, 1/2, 1/4) smoothing
+  double tolerance_mean = 0.002;   // converged: mean gap below this fraction of the stroke's size ...
+  double tolerance_max = 0.008;    // ... and the largest gap below this fraction
+  double realizable_max = 0.02;    // gaps above this fraction of the size are reported as not realizable
+  int gap_smoothing_passes = 2;    // (1/4, 1/2, 1/4) passes over the gaps along the outline per step
+  int stall_iterations = 4;
+  double min_area_ratio = 0.2;     // a fit step may not shrink a pattern triangle below this x its meshed area        // give up when the mean gap has not improved by 2% for this many steps
+  int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
+};
+
+// Turns a hand-drawn stroke into a clean closed counter-clockwise silhouette: drops repeated points,
+// trims an overshooting end where the stroke crosses its own start, and checks that it is closed, simple
+// and encloses an area. Throws InputError saying what is wrong.
+Polyline2 prepare_silhouette(const Polyline2& raw);
+
+class CreateOperation final : public Operation {
+ public:
+  CreateOperation(Polyline2 stroke, View view, CreateParams params = {});
+  static std::unique_ptr<Operation> from_input(const OpInput& input);
+
+  std::string_view name() const override { return "create"; }
+  void construct(Model& model) override;
+  FitStatus fit(Model& model) override;
+
+  const Polyline2& silhouette() const { return silhouette_; }
+
+ private:
+  // Moves the mesh rigidly in the view plane so that the rim (rim2d, updated too) best matches the stroke.
+  void align_rigidly(SimMesh& mesh, Polyline2& rim2d) const;
+  // Ends the fit: converged when why is empty (within tolerance) or the gap is small enough to call the
+  // shape realized; otherwise the note says where the stroke could not be reached.
+  FitStatus finish(FitStatus st, const std::string& why) const;
+
+  Polyline2 silhouette_;  // prepared stroke, view-plane cm, CCW
+  View view_;
+  CreateParams params_;
+  double size_ = 0.0;     // the silhouette's bounding-box diagonal
+  std::unique_ptr<PolygonDistance> target_;
+  std::vector<int32_t> rim_;  // front patch outline (CCW), = back patch vertex ids, = 3D ids
+  std::vector<double> rim_spacing_;
+  std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order  // arc-length fraction of each outline vertex when meshed
+  std::optional<LaplacianRelaxer> relaxer_;
+  int32_t front_id_ = 0, back_id_ = 1;
+  int iteration_ = 0;
+  double best_mean_ = INFINITY;
+  int since_best_ = 0;
+  Eigen::Vector2d worst_point_{0, 0};  // view-plane position of the largest gap in the last fit
+};
+
+void register_create(OperationRegistry& registry);
+
+}  // namespace plushie::ops

@@ -1,0 +1,193 @@
+#include "frontends/cli/cli.hpp"
+
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+
+CliResult invoke(std::vector<std::string> args) {
+  std::ostringstream out, err;
+  const int code = cli::run_cli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string write_design(const test::TempDir& dir, const std::string& name, const std::string& text) {
+  const auto p = dir.path / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string circle_design(double r, double edge) {
+  nlohmann::json stroke = nlohmann::json::array();
+  for (const auto& p : test::circle(r, 48)) stroke.push_back({p.x(), p.y()});
+  return nlohmann::json{{"plushie", 1}, {"edge_length", edge}, {"ops", {{{"op", "create"}, {"stroke", stroke}}}}}.dump();
+}
+
+std::vector<std::array<double, 3>> obj_vertices(const std::string& obj) {
+  std::vector<std::array<double, 3>> v;
+  std::istringstream in(obj);
+  std::string tag;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream l(line);
+    if (l >> tag && tag == "v") {
+      std::array<double, 3> p{};
+      l >> p[0] >> p[1] >> p[2];
+      v.push_back(p);
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("help and version") {
+  CHECK(invoke({"--help"}).code == 0);
+  CHECK(invoke({"--help"}).out.find("plushie run DESIGN.json --out DIR") != std::string::npos);
+  CHECK(invoke({"--version"}).out.find("plushie ") == 0);
+  CHECK(invoke({}).code == 2);
+  CHECK(invoke({"frobnicate"}).code == 2);
+  CHECK(invoke({"run", "x.json"}).err.find("run needs --out DIR") != std::string::npos);
+  CHECK(invoke({"run", "x.json", "--out", "d", "--threads", "zero"}).code == 2);
+}
+
+TEST_CASE("run writes the four outputs and they agree with each other") {
+  test::TempDir dir;
+  const std::string design = write_design(dir, "pillow.json", circle_design(4.0, 0.5));
+  const fs::path out = dir.path / "out";
+  const CliResult r = invoke({"run", design, "--out", out.string(), "--threads", "2"});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("create: fit 1:") != std::string::npos);  // progress on stderr
+  for (const char* f : {"model.obj", "pattern.json", "pattern.svg", "report.json"}) CHECK(fs::exists(out / f));
+  for (const auto& e : fs::directory_iterator(out)) CHECK(e.path().filename().string().front() != '.');  // no temporaries
+
+  const auto verts = obj_vertices(test::read_file(out / "model.obj"));
+  const auto pattern = nlohmann::json::parse(test::read_file(out / "pattern.json"));
+  CHECK(pattern["format"] == "plushie-pattern");
+  CHECK(pattern["units"] == "cm");
+  REQUIRE(pattern["patches"].size() == 2);
+  // Stretch-only, measured from the files as a user's script would.
+  double worst = 0.0;
+  for (const auto& p : pattern["patches"]) {
+    const auto& uv = p["vertices"];
+    const auto& v3 = p["vertex3d"];
+    REQUIRE(uv.size() == v3.size());
+    for (const auto& t : p["triangles"]) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        const double rest = std::hypot(uv[a][0].get<double>() - uv[b][0].get<double>(),
+                                       uv[a][1].get<double>() - uv[b][1].get<double>());
+        const auto& pa = verts.at(v3[a].get<int>());
+        const auto& pb = verts.at(v3[b].get<int>());
+        const double len = std::hypot(pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]);
+        worst = std::max(worst, len / rest - 1.0);
+      }
+    }
+    // The outer boundary runs counter-clockwise.
+    const auto& loop = p["boundary"][0];
+    double area = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const auto& q0 = uv[loop[i].get<int>()];
+      const auto& q1 = uv[loop[(i + 1) % loop.size()].get<int>()];
+      area += q0[0].get<double>() * q1[1].get<double>() - q1[0].get<double>() * q0[1].get<double>();
+    }
+    CHECK(area > 0);
+  }
+  CHECK(worst < 0.035);
+  // Seams: both sides equally long and sewing the same 3D vertices.
+  REQUIRE(pattern["seams"].size() >= 1);
+  for (const auto& s : pattern["seams"]) {
+    double len[2] = {0, 0};
+    std::vector<int> ids[2];
+    for (int side = 0; side < 2; ++side) {
+      const auto& p = pattern["patches"][s["sides"][side]["patch"].get<int>()];
+      const auto& vs = s["sides"][side]["vertices"];
+      for (size_t i = 0; i < vs.size(); ++i) {
+        ids[side].push_back(p["vertex3d"][vs[i].get<int>()]);
+        if (i == 0) continue;
+        const auto& a = p["vertices"][vs[i - 1].get<int>()];
+        const auto& b = p["vertices"][vs[i].get<int>()];
+        len[side] += std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>());
+      }
+    }
+    CHECK(ids[0] == ids[1]);
+    CHECK(std::abs(len[0] - len[1]) <= 0.01 * std::max(len[0], len[1]));
+  }
+  const auto report = nlohmann::json::parse(test::read_file(out / "report.json"));
+  CHECK(report["ops"][0]["name"] == "create");
+  CHECK(report["ops"][0]["converged"] == true);
+  CHECK(report["model"]["vertices"].get<size_t>() == verts.size());
+  CHECK(report["model"]["max_stretch"].get<double>() == doctest::Approx(worst).epsilon(0.01));
+  const std::string svg = test::read_file(out / "pattern.svg");
+  CHECK(svg.find("cm\" height=\"") != std::string::npos);
+}
+
+TEST_CASE("the same design gives the same model for 1 and 2 threads") {
+  test::TempDir dir;
+  const std::string design = write_design(dir, "d.json", circle_design(3.0, 0.3));
+  REQUIRE(invoke({"run", design, "--out", (dir.path / "a").string(), "--threads", "1"}).code == 0);
+  REQUIRE(invoke({"run", design, "--out", (dir.path / "b").string(), "--threads", "2"}).code == 0);
+  CHECK(test::read_file(dir.path / "a" / "model.obj") == test::read_file(dir.path / "b" / "model.obj"));
+  CHECK(test::read_file(dir.path / "a" / "pattern.json") == test::read_file(dir.path / "b" / "pattern.json"));
+}
+
+TEST_CASE("bad designs exit with 2, one clear line, and leave the output folder as it was") {
+  test::TempDir dir;
+  const fs::path out = dir.path / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "model.obj") << "previous result";
+  struct Case {
+    std::string name, text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"open.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,1],[2,1.5],[3,1.7],[4,1.8],[5,1.8],[6,1.7],[7,1.5],[8,1]]}]})",
+       "op 0 (create): the stroke is not closed"},
+      {"eight.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[2,2],[4,0],[6,-2],[8,0],[6,2],[4,0],[2,-2]]}]})",
+       "op 0 (create): the stroke crosses itself"},
+      {"two.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,1]]}]})", "fewer than three points"},
+      {"nan.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[NaN,1],[1,0]]}]})", "malformed JSON"},
+      {"huge.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1e300,1],[1,0]]}]})", "outside the limit"},
+      {"unknown.json", R"({"plushie":1,"ops":[{"op":"teleport"}]})", "op 0 (teleport): unknown operation"},
+      {"broken.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,)", "malformed JSON"},
+      {"second.json", R"({"plushie":1,"edge_length":0.5,"ops":[{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]},{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]}]})",
+       "op 1 (create): create needs an empty canvas"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.name);
+    const std::string path = write_design(dir, c.name, c.text);
+    const CliResult r = invoke({"run", path, "--out", out.string()});
+    CHECK(r.code == 2);
+    CHECK(r.err.find(path + ": ") != std::string::npos);
+    CHECK(r.err.find(c.expect) != std::string::npos);
+    CHECK(r.err.back() == '\n');
+    const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+    CHECK(last.find(c.expect) != std::string::npos);  // the error is the last line, on its own
+    CHECK(test::read_file(out / "model.obj") == "previous result");
+    CHECK_FALSE(fs::exists(out / "pattern.json"));
+  }
+  const CliResult missing = invoke({"run", (dir.path / "nope.json").string(), "--out", out.string()});
+  CHECK(missing.code == 2);
+  CHECK(missing.err.find("nope.json: cannot read the file") != std::string::npos);
+}
+
+TEST_CASE("demo runs the shipped bear end to end") {
+  test::TempDir dir;
+  const CliResult r = invoke({"demo", "--out", (dir.path / "demo").string()});
+  INFO(r.err);
+  CHECK(r.code == 0);
+  const auto report = nlohmann::json::parse(test::read_file(dir.path / "demo" / "report.json"));
+  CHECK(report["ops"][0]["converged"] == true);
+  CHECK(report["model"]["max_stretch"].get<double>() < 0.035);
+}

@@ -1,0 +1,78 @@
+#include "engine/io/design.hpp"
+
+#include <doctest/doctest.h>
+
+#include "engine/core/error.hpp"
+#include "ops/registry.hpp"
+
+using namespace plushie;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_design(text);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replay_error(const std::string& text) {
+  try {
+    replay_design(parse_design(text), ops::default_registry(), {});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kTriangle = R"("stroke": [[0,0],[4,0],[2,3]])";
+
+}  // namespace
+
+TEST_CASE("a well-formed design parses") {
+  const Design d = parse_design(R"({"plushie": 1, "edge_length": 0.5, "ops": [{"op": "create", )" +
+                                std::string(kTriangle) + "}]}");
+  CHECK(d.edge_length == doctest::Approx(0.5));
+  REQUIRE(d.ops.size() == 1);
+  CHECK(d.ops[0]["op"] == "create");
+}
+
+TEST_CASE("malformed designs are refused with where and what") {
+  CHECK(error_of("{\"plushie\": 1, \"ops\": [").find("malformed JSON") != std::string::npos);
+  CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"op\": \"create\", \"stroke\": [[0, NaN]]}]}").find("malformed JSON") !=
+        std::string::npos);
+  CHECK(error_of("[1, 2]") == "the design is not a JSON object");
+  CHECK(error_of("{\"ops\": []}").find("$.plushie: missing") == 0);
+  CHECK(error_of("{\"plushie\": 2, \"ops\": []}").find("unsupported format version 2") != std::string::npos);
+  CHECK(error_of("{\"plushie\": 1, \"ops\": [], \"colour\": 3}") ==
+        "$.colour: unknown field (expected one of: plushie, edge_length, ops)");
+  CHECK(error_of("{\"plushie\": 1, \"ops\": {}}") == "$.ops: not a list");
+  CHECK(error_of("{\"plushie\": 1, \"ops\": [3]}") == "$.ops[0]: not an object");
+  CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"stroke\": []}]}") == "$.ops[0].op: missing (the operation's name)");
+  CHECK(error_of("{\"plushie\": 1, \"edge_length\": -1, \"ops\": []}").find("$.edge_length: -1 is outside") == 0);
+  CHECK(error_of("{\"plushie\": 1, \"edge_length\": \"big\", \"ops\": []}") == "$.edge_length: not a number");
+}
+
+TEST_CASE("op fields are checked by the plugin, with the op's index") {
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"explode"}]})").find("op 0 (explode): unknown operation") == 0);
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create"}]})") ==
+        "op 0 (create): $.ops[0].stroke: missing (a list of [x, y] points)");
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,"a"],[0,1]]}]})") ==
+        "op 0 (create): $.ops[0].stroke[1]: coordinate 1 is not a number");
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1e9,0],[0,1]]}]})")
+            .find("$.ops[0].stroke[1]: coordinate 1e+09 cm is outside the limit") != std::string::npos);
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,0]]}]})") ==
+        "op 0 (create): the stroke has fewer than three points");
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) + R"(,"size":3}]})")
+            .find("$.ops[0].size: unknown field") != std::string::npos);
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) +
+                     R"(,"view":{"yaw":"left"}}]})") == "op 0 (create): $.ops[0].view.yaw: not a number");
+}
+
+TEST_CASE("an edge length that would need millions of vertices is refused before meshing") {
+  const std::string err = replay_error(R"({"plushie":1,"edge_length":0.001,"ops":[{"op":"create",)" +
+                                       std::string(R"("stroke":[[0,0],[100,0],[100,100],[0,100]])") + "}]}");
+  CHECK(err.find("more than the limit") != std::string::npos);
+}

@@ -1,0 +1,103 @@
+#include "engine/core/pattern.hpp"
+
+#include <doctest/doctest.h>
+
+#include "engine/core/model.hpp"
+#include "engine/geom/laplacian.hpp"
+#include "engine/geom/mesher.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+TEST_CASE("the mesher covers the region at the requested size") {
+  const auto c = test::circle(5.0, 80);
+  const PlanarMesh m = mesh_polygon(c, 0.5);
+  double area = 0, longest = 0;
+  for (const auto& t : m.triangles) {
+    const double a = triangle_area(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
+    CHECK(a > 0);  // counter-clockwise
+    area += a;
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (m.vertices[t[k]] - m.vertices[t[(k + 1) % 3]]).norm());
+  }
+  CHECK(area == doctest::Approx(signed_area(c)).epsilon(1e-9));
+  CHECK(longest <= 0.5 * 1.01);
+}
+
+TEST_CASE("patch boundary loops run counter-clockwise and validity is checked") {
+  const PlanarMesh pm = mesh_polygon(test::circle(2.0, 24), 0.6);
+  std::vector<int32_t> ids(pm.vertices.size());
+  for (size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int32_t>(i);
+  Patch p = Patch::from_triangles(0, "disc", pm.vertices, pm.triangles, ids);
+  const auto loops = p.boundary_loops();
+  REQUIRE(loops.size() == 1);
+  Polyline2 outline;
+  for (int32_t v : loops[0]) outline.push_back(p.uv(v));
+  CHECK(signed_area(outline) > 0);
+  CHECK(p.validity_problem().empty());
+  // Drag one interior vertex far outside: triangles fold.
+  const auto flags = p.boundary_flags();
+  int32_t inner = 0;
+  while (flags[inner]) ++inner;
+  p.set_uv(inner, {50.0, 50.0});
+  CHECK_FALSE(p.validity_problem().empty());
+}
+
+TEST_CASE("a pillow compiles into a closed 3D mesh whose rest lengths come from the pattern") {
+  Model m = test::pillow(3.0, 0.5);
+  REQUIRE(m.pattern.patches.size() == 2);
+  REQUIRE(m.pattern.seams.size() == 2);
+  const SimMesh& s = m.mesh;
+  for (int e = 0; e < s.num_edges(); ++e) CHECK(s.edge_f1[e] >= 0);  // closed: every edge has two faces
+  CHECK(m.pattern.max_seam_mismatch() == doctest::Approx(0.0));
+  // Every pattern edge is a 3D edge, with the pattern's length as its rest length.
+  for (const auto& p : m.pattern.patches) {
+    for (const auto& t : p.triangles()) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = p.vertex3d(t[k]), b = p.vertex3d(t[(k + 1) % 3]);
+        bool found = false;
+        for (int j = s.ve_offset[a]; j < s.ve_offset[a + 1]; ++j) {
+          if (s.other_end(s.ve_edge[j]) != b) continue;
+          found = true;
+          CHECK(s.rest[s.ve_edge[j] >> 1] == doctest::Approx((p.uv(t[k]) - p.uv(t[(k + 1) % 3])).norm()).epsilon(1e-5));
+        }
+        CHECK(found);
+      }
+    }
+  }
+  // Seam sides sew matching 3D vertices.
+  for (const auto& seam : m.pattern.seams) {
+    REQUIRE(seam.sides[0].vertices.size() == seam.sides[1].vertices.size());
+    for (size_t i = 0; i < seam.sides[0].vertices.size(); ++i)
+      CHECK(m.pattern.patch(seam.sides[0].patch).vertex3d(seam.sides[0].vertices[i]) ==
+            m.pattern.patch(seam.sides[1].patch).vertex3d(seam.sides[1].vertices[i]));
+  }
+}
+
+TEST_CASE("update_rest_lengths follows the pattern geometry") {
+  Model m = test::pillow(3.0, 0.5);
+  const float before = m.mesh.rest[0];
+  for (auto& p : m.pattern.patches)
+    for (int i = 0; i < p.num_vertices(); ++i) p.set_uv(i, 2.0 * p.uv(i));
+  m.update_rest_lengths();
+  CHECK(m.mesh.rest[0] == doctest::Approx(2.0f * before));
+}
+
+TEST_CASE("Laplacian relaxation holds the outline and spreads its move smoothly") {
+  const PlanarMesh pm = mesh_polygon(test::circle(2.0, 40), 0.4);
+  std::vector<uint8_t> fixed(pm.vertices.size(), 0);
+  std::vector<int32_t> ids(pm.vertices.size());
+  for (size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int32_t>(i);
+  const Patch p = Patch::from_triangles(0, "disc", pm.vertices, pm.triangles, ids);
+  const auto flags = p.boundary_flags();
+  for (size_t i = 0; i < fixed.size(); ++i) fixed[i] = flags[i];
+  LaplacianRelaxer relax(static_cast<int32_t>(pm.vertices.size()), pm.triangles, fixed);
+  // Scaling the outline by 1.1 should scale the interior by about the same (a linear field is smooth).
+  std::vector<Eigen::Vector2d> uv = pm.vertices;
+  for (size_t i = 0; i < uv.size(); ++i)
+    if (fixed[i]) uv[i] *= 1.1;
+  relax.relax(pm.vertices, uv);
+  for (size_t i = 0; i < uv.size(); ++i) {
+    if (fixed[i]) CHECK(uv[i].isApprox(1.1 * pm.vertices[i]));
+    else CHECK((uv[i] - 1.1 * pm.vertices[i]).norm() < 0.1);
+  }
+}

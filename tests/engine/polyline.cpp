@@ -1,0 +1,79 @@
+#include "engine/geom/polyline.hpp"
+
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "support/fixtures.hpp"
+
+using plushie::Polyline2;
+
+TEST_CASE("signed area, perimeter and centroid") {
+  const Polyline2 sq{{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+  CHECK(plushie::signed_area(sq) == doctest::Approx(4.0));
+  Polyline2 cw(sq.rbegin(), sq.rend());
+  CHECK(plushie::signed_area(cw) == doctest::Approx(-4.0));
+  CHECK(plushie::perimeter(sq) == doctest::Approx(8.0));
+  CHECK(plushie::polygon_centroid(sq).x() == doctest::Approx(1.0));
+  CHECK(plushie::polygon_centroid(sq).y() == doctest::Approx(1.0));
+}
+
+TEST_CASE("simple polygons and crossings") {
+  CHECK(plushie::is_simple_polygon({{0, 0}, {2, 0}, {2, 2}, {0, 2}}));
+  const Polyline2 bowtie{{0, 0}, {2, 2}, {2, 0}, {0, 2}};
+  CHECK_FALSE(plushie::is_simple_polygon(bowtie));
+  const auto hits = plushie::crossing_edges(bowtie);
+  CHECK(hits == std::vector<int>{0, 2});
+  CHECK_FALSE(plushie::is_simple_polygon({{0, 0}, {1, 0}}));
+  // A spike that folds back onto its own edge.
+  CHECK_FALSE(plushie::is_simple_polygon({{0, 0}, {2, 0}, {1, 0}, {1, 1}}));
+}
+
+TEST_CASE("first self-intersection of an open polyline") {
+  const Polyline2 loop{{0, 0}, {4, 0}, {4, 4}, {2, 4}, {2, -1}};
+  const auto [i, j] = plushie::first_self_intersection(loop);
+  CHECK(i == 0);
+  CHECK(j == 3);
+  CHECK(plushie::first_self_intersection(Polyline2{{0, 0}, {1, 0}, {2, 1}}).first == -1);
+}
+
+TEST_CASE("resampling spaces points evenly along the outline") {
+  const auto c = plushie::test::circle(5.0, 7);
+  const auto r = plushie::resample_closed(c, 0.5);
+  const double step = plushie::perimeter(c) / r.size();
+  CHECK(std::abs(step - 0.5) < 0.05);
+  for (size_t i = 0; i < r.size(); ++i)
+    CHECK((r[(i + 1) % r.size()] - r[i]).norm() == doctest::Approx(step).epsilon(0.3));
+}
+
+TEST_CASE("duplicates are dropped, including a repeated first point") {
+  const auto r = plushie::remove_duplicates({{0, 0}, {0, 0}, {1, 0}, {1, 1}, {0, 0}}, 1e-9, true);
+  CHECK(r.size() == 3);
+}
+
+TEST_CASE("grid distance queries agree with brute force") {
+  const auto c = plushie::resample_closed(plushie::test::circle(3.0, 40), 0.2);
+  const plushie::PolygonDistance d(c);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-6, 6);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector2d p(u(rng), u(rng));
+    CHECK(d.distance(p) == doctest::Approx(plushie::distance_to_polygon(p, c)).epsilon(1e-12));
+    CHECK((d.signed_distance(p) > 0) == plushie::point_in_polygon(p, c));
+  }
+  const Eigen::Vector2d far(1e4, -3e3);
+  CHECK(d.distance(far) == doctest::Approx(plushie::distance_to_polygon(far, c)));
+}
+
+TEST_CASE("redistribution puts vertices back at their arc-length fractions") {
+  const Polyline2 sq{{0, 0}, {1, 0}, {2, 0}, {2, 2}, {0, 2}};
+  const auto f = plushie::arc_length_fractions(sq);
+  CHECK(f[1] == doctest::Approx(0.125));
+  const std::vector<double> even{0.0, 0.25, 0.5, 0.75, 0.9};
+  const auto r = plushie::redistribute_closed(sq, even);
+  CHECK(r[0].isApprox(Eigen::Vector2d(0, 0)));
+  CHECK(r[1].isApprox(Eigen::Vector2d(2, 0)));
+  CHECK(r[2].isApprox(Eigen::Vector2d(2, 2)));
+  CHECK(r[3].isApprox(Eigen::Vector2d(0, 2)));
+  CHECK(r[4].isApprox(Eigen::Vector2d(0, 0.8)));
+}

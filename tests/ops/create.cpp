@@ -1,0 +1,191 @@
+#include "ops/create/create.hpp"
+
+#include <doctest/doctest.h>
+
+#include "engine/core/error.hpp"
+#include "engine/io/design.hpp"
+#include "engine/op/params.hpp"
+#include "engine/op/runner.hpp"
+#include "ops/registry.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+using plushie::ops::CreateOperation;
+using plushie::ops::prepare_silhouette;
+
+namespace {
+
+struct Outcome {
+  Model model;
+  OpReport report;
+};
+
+Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}) {
+  Outcome o;
+  o.model.edge_length = edge_length;
+  CreateOperation op(stroke, view);
+  o.report = run_operation(o.model, op, {});
+  return o;
+}
+
+double bbox_diagonal(const Polyline2& p) {
+  Eigen::Vector2d lo = p[0], hi = p[0];
+  for (const auto& q : p) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  return (hi - lo).norm();
+}
+
+// Everything interface.md requires of every output.
+void check_pattern_invariants(const Model& m) {
+  CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
+  CHECK(m.pattern.max_seam_mismatch() <= 0.01);
+  for (const auto& p : m.pattern.patches) {
+    CAPTURE(p.name);
+    CHECK(p.validity_problem().empty());
+  }
+  CHECK(m.mesh.all_finite());
+  CHECK(m.mesh.volume() > 0);
+}
+
+}  // namespace
+
+TEST_CASE("hand-drawn strokes are cleaned into a closed counter-clockwise silhouette") {
+  Polyline2 cw = test::circle(5.0, 50);
+  std::reverse(cw.begin(), cw.end());
+  cw.push_back(cw[3]);  // overshoot past the start ...
+  cw.push_back(cw[4]);
+  cw.insert(cw.begin() + 10, cw[10]);  // ... and a resting pen
+  const Polyline2 s = prepare_silhouette(cw);
+  CHECK(signed_area(s) > 0);
+  CHECK(is_simple_polygon(s));
+  CHECK(std::abs(signed_area(s)) == doctest::Approx(std::abs(signed_area(test::circle(5.0, 50)))).epsilon(0.05));
+  // Corner points only: the last point need not repeat the first.
+  CHECK(prepare_silhouette({{0, 0}, {4, 0}, {4, 4}, {0, 4}}).size() == 4);
+}
+
+TEST_CASE("strokes that are not a silhouette are refused") {
+  Polyline2 arc;
+  for (int i = 0; i <= 60; ++i) arc.emplace_back(5 * std::cos(M_PI * i / 60.0), 5 * std::sin(M_PI * i / 60.0));
+  CHECK_THROWS_WITH_AS(prepare_silhouette(arc), doctest::Contains("not closed"), InputError);
+  Polyline2 eight;
+  for (int i = 0; i < 80; ++i) {
+    const double t = 2 * M_PI * i / 80;
+    eight.emplace_back(5 * std::sin(t), 5 * std::sin(t) * std::cos(t));
+  }
+  CHECK_THROWS_WITH_AS(prepare_silhouette(eight), doctest::Contains("crosses itself"), InputError);
+  CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {1, 1}}), doctest::Contains("fewer than three"), InputError);
+  CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {0, 0}, {0, 0}, {0, 0}}), doctest::Contains("too small"), InputError);
+  CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {5, 0}, {10, 0.001}, {5, 0.0005}}), doctest::Contains("no area"),
+                       InputError);
+}
+
+TEST_CASE("create on a circle fits the silhouette within 1% of its size") {
+  const Polyline2 c = test::circle(10.0, 120, {3.0, -2.0});
+  const Outcome o = create(c);
+  CHECK(o.report.converged);
+  CHECK(o.report.error_mean < 0.01 * 20.0);
+  check_pattern_invariants(o.model);
+  // The default resolution gives about 1,500 vertices.
+  CHECK(o.model.mesh.num_vertices() > 1100);
+  CHECK(o.model.mesh.num_vertices() < 1900);
+  // The pattern grew: an inflated pillow is narrower than its flat pattern.
+  const auto& front = o.model.pattern.patch(0);
+  CHECK(front.area() > 1.15 * signed_area(c));
+  // Thicker than flat: about 1.2 x the inflated radius for a Mylar-like pillow, allow a wide band.
+  float zmin = 1e9f, zmax = -1e9f;
+  for (float z : o.model.mesh.z) {
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+  }
+  CHECK(zmax - zmin > 8.0f);
+  CHECK(zmax - zmin < 16.0f);
+}
+
+TEST_CASE("create honours the view it was drawn in") {
+  const Polyline2 c = test::circle(4.0, 60, {2.0, 1.0});
+  View side{90.0, 0.0};
+  const Outcome o = create(c, 0.5, side);
+  CHECK(o.report.converged);
+  // Seen from the side (camera looking along -x), the model's depth axis is world x: the pillow is thin
+  // in x and spans the stroke in world z and y.
+  float xmin = 1e9f, xmax = -1e9f, zmin = 1e9f, zmax = -1e9f;
+  for (int v = 0; v < o.model.mesh.num_vertices(); ++v) {
+    xmin = std::min(xmin, o.model.mesh.x[v]);
+    xmax = std::max(xmax, o.model.mesh.x[v]);
+    zmin = std::min(zmin, o.model.mesh.z[v]);
+    zmax = std::max(zmax, o.model.mesh.z[v]);
+  }
+  CHECK(zmax - zmin == doctest::Approx(8.0).epsilon(0.05));
+  CHECK(xmax - xmin < 0.8 * (zmax - zmin));
+  // The view's x axis (stroke x = 2) is world -z for yaw 90: the centre lies at z = -2.
+  CHECK(0.5 * (zmin + zmax) == doctest::Approx(-2.0).epsilon(0.05));
+}
+
+TEST_CASE("an explicit edge length sets the resolution") {
+  const Outcome coarse = create(test::circle(5.0, 80), 0.8);
+  const Outcome fine = create(test::circle(5.0, 80), 0.4);
+  CHECK(fine.model.mesh.num_vertices() > 3 * coarse.model.mesh.num_vertices());
+  CHECK(coarse.model.edge_length == doctest::Approx(0.8));
+  check_pattern_invariants(coarse.model);
+  check_pattern_invariants(fine.model);
+}
+
+TEST_CASE("each shipped example converges and satisfies the pattern invariants") {
+  const auto registry = ops::default_registry();
+  for (const char* name : {"examples/bear.json", "examples/fish.json", "examples/star.json"}) {
+    CAPTURE(name);
+    const Replay r = replay_design(load_design_file(test::source_path(name)), registry, {});
+    REQUIRE(r.reports.size() == 1);
+    const auto& rep = r.reports[0];
+    CHECK(rep.converged);
+    // Where the shape is realizable the rim lies on the stroke: the mean gap is well under 1% of the size.
+    const Polyline2 stroke = prepare_silhouette(params::read_stroke(
+        load_design_file(test::source_path(name)).ops[0], "stroke", "$"));
+    CHECK(rep.error_mean < 0.01 * bbox_diagonal(stroke));
+    CHECK(rep.error_max < 0.03 * bbox_diagonal(stroke));
+    check_pattern_invariants(r.model);
+  }
+}
+
+TEST_CASE("a sharp concavity is reported, not looped on") {
+  // A crescent-like notch far deeper than a stuffed pillow can follow.
+  Polyline2 s;
+  for (int i = 0; i < 120; ++i) {
+    const double a = 2 * M_PI * i / 120;
+    const double r = 8.0 - 6.5 * std::exp(-std::pow((a - M_PI) / 0.12, 2));
+    s.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  const Outcome o = create(s, 0.6);
+  CHECK(o.report.iterations < 40);
+  check_pattern_invariants(o.model);
+  if (!o.report.converged) CHECK(o.report.note.find("not realizable") != std::string::npos);
+  CHECK(o.report.error_max > 0.5);  // the notch is not reached
+}
+
+TEST_CASE("create needs an empty canvas and leaves a failed document untouched") {
+  Outcome o = create(test::circle(3.0, 40), 0.6);
+  const Model before = o.model;
+  CreateOperation again(test::circle(2.0, 40), View{});
+  CHECK_THROWS_WITH_AS(run_operation(o.model, again, {}), doctest::Contains("empty canvas"), InputError);
+  CHECK(o.model.mesh.x == before.mesh.x);
+  CHECK(o.model.pattern.patches.size() == before.pattern.patches.size());
+}
+
+TEST_CASE("the runner reports intermediate shapes and can be cancelled") {
+  Model m;
+  m.edge_length = 0.5;
+  CreateOperation op(test::circle(3.0, 40), View{});
+  std::atomic<bool> cancel{false};
+  int shapes = 0;
+  RunOptions opt;
+  opt.cancel = &cancel;
+  opt.on_shape = [&](const Model& w, const RunProgress& p) {
+    ++shapes;
+    if (p.cycles > 300) cancel = true;
+  };
+  CHECK_THROWS_AS(run_operation(m, op, opt), Cancelled);
+  CHECK(shapes >= 3);
+  CHECK(m.pattern.patches.empty());  // nothing committed
+}

@@ -1,0 +1,57 @@
+#pragma once
+// Shared test fixtures: circle strokes, a pillow model, temporary folders, file reading.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "engine/core/model.hpp"
+#include "engine/geom/polyline.hpp"
+#include "ops/create/create.hpp"
+
+namespace plushie::test {
+
+inline Polyline2 circle(double r, int n, Eigen::Vector2d c = {0, 0}) {
+  Polyline2 p;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * std::numbers::pi * i / n;
+    p.emplace_back(c.x() + r * std::cos(a), c.y() + r * std::sin(a));
+  }
+  return p;
+}
+
+// A flat two-disc pillow (the create operation's construct, without fitting).
+inline Model pillow(double radius, double edge_length) {
+  Model m;
+  m.edge_length = edge_length;
+  ops::CreateOperation op(circle(radius, 64), View{});
+  op.construct(m);
+  return m;
+}
+
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    std::random_device rd;
+    path = std::filesystem::temp_directory_path() / ("plushie-test-" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+inline std::string source_path(const std::string& rel) { return std::string(PLUSHIE_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace plushie::test
