@@ -31,11 +31,11 @@ def hand(points, seed, jitter=0.04, overshoot=0.0):
 def polar(f, n):
     return [f(2 * math.pi * i / n) for i in range(n)]
 
-def bear(a):
-    # a seated bear's body seen from the front: a round head on a pear-shaped body
-    r = 9.0 + 1.6 * math.cos(a) ** 2 - 1.2 * math.sin(a)
-    head = 6.0 * max(0.0, math.sin(a)) ** 6
-    return (r * math.cos(a) * (1 - 0.25 * max(0.0, math.sin(a))), (r + head) * math.sin(a) - 1.0)
+# a sitting bear seen from the front: round head with two ears, a plump body, feet apart
+bear_ctrl = [(0, 11.0), (2.4, 10.8), (3.4, 12.6), (5.4, 12.6), (6.0, 10.6), (5.8, 8.0), (5.7, 6.3), (7.3, 4.5),
+             (8.2, 1.6), (8.4, -2.5), (7.6, -6.0), (5.0, -8.0), (1.6, -7.8), (0, -7.2), (-1.6, -7.8),
+             (-5.0, -8.0), (-7.6, -6.0), (-8.4, -2.5), (-8.2, 1.6), (-7.3, 4.5), (-5.7, 6.3), (-5.8, 8.0),
+             (-6.0, 10.6), (-5.4, 12.6), (-3.4, 12.6), (-2.4, 10.8)]
 
 fish_ctrl = [(12, 0), (10, 3.5), (6, 5.6), (1, 6), (-4, 4.8), (-8, 2.6), (-10.5, 3.8), (-13, 6.0), (-14.2, 4.8),
              (-13.2, 1.8), (-12.4, 0), (-13.2, -1.8), (-14.2, -4.8), (-13, -6.0), (-10.5, -3.8), (-8, -2.6),
@@ -48,7 +48,7 @@ def star(a):
     return (r * math.cos(a), r * math.sin(a))
 
 designs = {
-    "bear.json": hand(polar(bear, 180), 11, overshoot=0.04),
+    "bear.json": hand(catmull_rom(bear_ctrl, 7), 11, overshoot=0.04),
     "fish.json": hand(catmull_rom(fish_ctrl, 10), 12),
     "star.json": hand(polar(star, 260), 13),
 }

@@ -1,1 +1,120 @@
-int main(){}
+// Benchmarks of the solver kernels and of the create operation, as a table of named scenes.
+//
+//   plushie_bench [--quick] [--csv FILE]
+//
+// Scenes are pillows (two discs sewn at the rim) at about 2k, 20k and 200k cloth vertices. For each
+// scene and thread count (1 and 2, or what --threads lists) it measures
+//   cycle:  one paper cycle (pressure + 10 stretch sweeps) on the inflated pillow, median of repeats;
+//           also ns per edge per stretch sweep
+//   create: a full create (stroke -> converged, fitted pattern), wall time, cycles and fit iterations
+// --quick skips the 200k create (minutes on 2 cores). Figures go to docs/performance.md.
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "engine/op/runner.hpp"
+#include "engine/sim/paper_cycle.hpp"
+#include "ops/create/create.hpp"
+
+using namespace plushie;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+Polyline2 circle(double r, int n) {
+  Polyline2 p;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * std::numbers::pi * i / n;
+    p.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return p;
+}
+
+struct Scene {
+  const char* name;
+  double edge_length;  // on a disc of radius 10 cm
+};
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::string csv_path;
+  std::vector<int> threads = {1, 2};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      threads.clear();
+      for (char* tok = std::strtok(argv[++i], ","); tok; tok = std::strtok(nullptr, ",")) threads.push_back(std::atoi(tok));
+    } else {
+      std::fprintf(stderr, "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n");
+      return 2;
+    }
+  }
+  // Edge lengths chosen so the pillows have about 2k, 20k and 200k vertices.
+  const std::vector<Scene> scenes = {{"pillow-2k", 0.88}, {"pillow-20k", 0.28}, {"pillow-200k", 0.088}};
+  std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
+  if (csv) std::fprintf(csv, "scene,threads,vertices,edges,cycle_ms,ns_per_edge_sweep,create_ms,create_cycles,fit_iterations,converged\n");
+  std::printf("%-12s %7s %8s %8s %10s %14s %11s %9s %5s %s\n", "scene", "threads", "vertices", "edges", "cycle ms",
+              "ns/edge/sweep", "create ms", "cycles", "fits", "converged");
+  for (const Scene& sc : scenes) {
+    for (int t : threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, t);
+      // Cycle timing on an inflated (not fitted) pillow.
+      Model m;
+      m.edge_length = sc.edge_length;
+      ops::CreateOperation op(circle(10.0, 400), View{});
+      op.construct(m);
+      PaperCycleSolver solver;
+      solver.reset(m.mesh);
+      solver.run(m.mesh, 200);  // get off the flat start
+      std::vector<double> samples;
+      const int reps = m.mesh.num_vertices() > 100000 ? 5 : 30;
+      for (int r = 0; r < reps; ++r) {
+        const auto t0 = Clock::now();
+        solver.cycle(m.mesh);
+        samples.push_back(ms_since(t0));
+      }
+      std::sort(samples.begin(), samples.end());
+      const double cycle_ms = samples[samples.size() / 2];
+      const double ns_edge = cycle_ms * 1e6 / (double(m.mesh.num_edges()) * solver.params().stretch_iterations);
+
+      double create_ms = NAN;
+      int64_t cycles = 0;
+      int fits = 0;
+      bool converged = false;
+      if (!(quick && m.mesh.num_vertices() > 100000)) {
+        Model doc;
+        doc.edge_length = sc.edge_length;
+        ops::CreateOperation create(circle(10.0, 400), View{});
+        const auto t0 = Clock::now();
+        const OpReport rep = run_operation(doc, create, {});
+        create_ms = ms_since(t0);
+        cycles = rep.cycles;
+        fits = rep.iterations;
+        converged = rep.converged;
+      }
+      std::printf("%-12s %7d %8d %8d %10.3f %14.2f %11.0f %9lld %5d %s\n", sc.name, t, m.mesh.num_vertices(),
+                  m.mesh.num_edges(), cycle_ms, ns_edge, create_ms, static_cast<long long>(cycles), fits,
+                  std::isnan(create_ms) ? "skipped" : (converged ? "yes" : "no"));
+      std::fflush(stdout);
+      if (csv)
+        std::fprintf(csv, "%s,%d,%d,%d,%.4f,%.3f,%.1f,%lld,%d,%d\n", sc.name, t, m.mesh.num_vertices(), m.mesh.num_edges(),
+                     cycle_ms, ns_edge, create_ms, static_cast<long long>(cycles), fits, converged ? 1 : 0);
+    }
+  }
+  if (csv) std::fclose(csv);
+  return 0;
+}

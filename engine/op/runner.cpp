@@ -84,7 +84,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
         return;
       }
       cycles_before_reset += solver.status().cycles;
-      solver.reset(work.mesh);  // rest lengths changed: a new equilibrium, warm-started from this shape
+      solver.reset(work.mesh, true);  // rest lengths changed: a new equilibrium, warm-started from this shape
       std::get<0>(out).try_put(s + 1);
     } catch (...) {
       failure = std::current_exception();

@@ -16,8 +16,19 @@
 
 namespace plushie {
 
-void PaperCycleSolver::reset(const SimMesh& mesh) {
+void PaperCycleSolver::reset(SimMesh& mesh, bool warm) {
   ws_.resize(mesh);
+  if (warm && static_cast<int32_t>(pull_x_.size()) == mesh.num_vertices()) {
+    for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
+      if (mesh.pinned[v]) continue;
+      mesh.x[v] += pull_x_[v];
+      mesh.y[v] += pull_y_[v];
+      mesh.z[v] += pull_z_[v];
+    }
+  }
+  pull_x_.clear();
+  pull_y_.clear();
+  pull_z_.clear();
   alpha_ = static_cast<float>(params_.pressure_step * mesh.mean_rest_length());
   status_ = {};
   cycle_converged_ = false;
@@ -93,7 +104,19 @@ SimStatus PaperCycleSolver::run(SimMesh& mesh, int64_t budget) {
     snapshot(mesh);
   }
   if (cycle_converged_ && !status_.converged && !status_.exhausted) {
+    if (pull_x_.empty()) {
+      pull_x_ = mesh.x;
+      pull_y_ = mesh.y;
+      pull_z_ = mesh.z;
+    }
     project(mesh, budget - used);
+    if (status_.converged || status_.exhausted) {
+      for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
+        pull_x_[v] -= mesh.x[v];
+        pull_y_[v] -= mesh.y[v];
+        pull_z_[v] -= mesh.z[v];
+      }
+    }
     if (!mesh.all_finite()) throw NumericalError("the stretch projection produced non-finite positions");
   }
   return status_;

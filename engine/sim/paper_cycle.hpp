@@ -32,7 +32,7 @@ struct PaperCycleParams {
   double pressure_step = 0.02;    // alpha as a fraction of the mean rest length
   double beta = 1.0;              // weight of the edge step within a cycle (paper: 1)
   int stretch_iterations = 10;    // edge iterations per cycle (paper: 10)
-  bool gauss_seidel = true;       // colour-by-colour sweeps instead of Jacobi iterations
+  bool gauss_seidel = false;      // colour-by-colour sweeps instead of Jacobi iterations in the cycle
   int window = 20;                // cycles between drift measurements
   double drift_tolerance = 0.1;  // the cycle has converged when drift per cycle < drift_tolerance x alpha
   double stretch_limit = 0.03;    // the projection stops once no edge is longer than rest x (1 + this)
@@ -54,10 +54,13 @@ class PaperCycleSolver {
  public:
   explicit PaperCycleSolver(PaperCycleParams params = {}) : params_(params) {}
 
-  // Starts a new equilibrium search on mesh (after a compile or a rest-length change), from its current
-  // shape: a warm start when a fit step changed the pattern a little. (A smaller pressure step for warm
-  // starts was measured and is slower: the shape creeps by at most alpha per cycle.)
-  void reset(const SimMesh& mesh);
+  // Starts a new equilibrium search on mesh (after a compile or a rest-length change) from its current
+  // shape. warm: the rest lengths changed a little since the last run (a fit step); the shape then
+  // resumes from the cycle's own equilibrium, i.e. the projection's pull-back is added back onto the
+  // current positions, so the cycle needs a few windows instead of re-inflating the stretch it carries.
+  // (Resuming from the projected shape at a smaller pressure step was measured and is slower: the shape
+  // creeps by at most alpha per cycle.)
+  void reset(SimMesh& mesh, bool warm = false);
   // One cycle: pressure then the edge iterations.
   void cycle(SimMesh& mesh);
   // Runs at most `budget` cycles; stops early on convergence. Throws NumericalError on NaN.
@@ -74,6 +77,7 @@ class PaperCycleSolver {
   bool cycle_converged_ = false;
   int since_snapshot_ = 0;
   std::vector<float> sx_, sy_, sz_;
+  std::vector<float> pull_x_, pull_y_, pull_z_;  // cycle equilibrium minus projected shape, per vertex
   void snapshot(const SimMesh& mesh);
   double max_drift(const SimMesh& mesh) const;
   void project(SimMesh& mesh, int64_t budget);

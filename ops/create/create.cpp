@@ -329,7 +329,7 @@ FitStatus CreateOperation::fit(Model& model) {
   const auto tris = front.triangles();
   const double reach = 3.0 * model.edge_length;  // outline vertices blamed for a fold this close to it
   std::vector<double> scale(nr, 1.0);
-  constexpr int kHalvingAttempts = 6, kAttempts = 16;
+  constexpr int kHalvingAttempts = 6, kFreezingAttempts = 10, kAttempts = 16;
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
     std::vector<Eigen::Vector2d> outline(nr);
     for (size_t k = 0; k < nr; ++k) outline[k] = outline0[k] + scale[k] * move[k];
@@ -342,7 +342,12 @@ FitStatus CreateOperation::fit(Model& model) {
       for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
       relaxer_->relax(uv0, uv);
       for (const auto& t : tris) {
-        if (triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]) > params_.min_area_ratio * tri_area0_[&t - tris.data()]) continue;
+        // A triangle may not fold, nor shrink below min_area_ratio of its meshed area (one already there
+        // may not shrink by more than 5% more), so rest lengths never degenerate.
+        const double a = triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]);
+        const double floor = std::min(params_.min_area_ratio * tri_area0_[&t - tris.data()],
+                                      0.95 * triangle_area(uv0[t[0]], uv0[t[1]], uv0[t[2]]));
+        if (a > 0 && a >= floor) continue;
         ok = false;
         const Eigen::Vector2d c = (uv0[t[0]] + uv0[t[1]] + uv0[t[2]]) / 3.0;
         for (size_t k = 0; k < nr; ++k)
@@ -361,9 +366,17 @@ FitStatus CreateOperation::fit(Model& model) {
         st.note = std::to_string(held) + " outline points moved less than asked, to keep the patch simple";
       return st;
     }
-    // First halve the moves near the trouble, then hold those points still.
-    for (size_t k = 0; k < nr; ++k)
-      if (blame[k]) scale[k] = attempt + 1 < kHalvingAttempts ? 0.5 * scale[k] : 0.0;
+    // First halve the moves near the trouble, then hold those points still; a fold far from the outline
+    // (the relaxation spreads every move over the patch) finally halves all moves.
+    for (size_t k = 0; k < nr; ++k) {
+      if (attempt + 1 < kHalvingAttempts) {
+        if (blame[k]) scale[k] *= 0.5;
+      } else if (attempt + 1 < kFreezingAttempts) {
+        if (blame[k]) scale[k] = 0.0;
+      } else {
+        scale[k] *= 0.5;
+      }
+    }
   }
   // Every move, however small, breaks the patch: stay with the current pattern.
   return finish(st, "the outline cannot move further without crossing itself or folding the patch");

@@ -12,11 +12,11 @@
 namespace plushie::ops {
 
 struct CreateParams {
-  int max_iterations = 40;         // fit iterations before giving up
+  int max_iterations = 20;         // fit iterations before giving up (the paper reports about 20)
   int smooth_every = 5;            // Gaussian smoothing of the outline every this many iterations (paper: 5)
   double smooth_weight = 0.5;      // blend of the (1/4, 1/2, 1/4) smoothing
-  double tolerance_mean = 0.002;   // converged: mean gap below this fraction of the stroke's size ...
-  double tolerance_max = 0.008;    // ... and the largest gap below this fraction
+  double tolerance_mean = 0.003;   // converged: mean gap below this fraction of the stroke's size ...
+  double tolerance_max = 0.012;    // ... and the largest gap below this fraction
   double realizable_max = 0.02;    // gaps above this fraction of the size are reported as not realizable
   int gap_smoothing_passes = 2;    // (1/4, 1/2, 1/4) passes over the gaps along the outline per step
   int stall_iterations = 4;
