@@ -145,18 +145,84 @@ bool is_simple_polygon(const Polyline2& closed) {
 
 std::vector<int> crossing_edges(const Polyline2& closed) { return crossing_edges_impl(closed, false); }
 
-std::pair<int, int> first_self_intersection(const Polyline2& open) {
-  const int nseg = static_cast<int>(open.size()) - 1;
-  std::pair<int, int> best{-1, -1};
-  if (nseg < 2) return best;
-  any_box_overlap(open, nseg, false, [&](int i, int j) {
-    if (j == i + 1) return false;
-    if (segments_intersect(open[i], open[i + 1], open[j], open[j + 1])) {
-      if (best.first < 0 || i < best.first || (i == best.first && j > best.second)) best = {i, j};
-    }
+std::vector<std::pair<int, int>> self_intersections(const Polyline2& pts, bool closed) {
+  const int n = static_cast<int>(pts.size());
+  const int nseg = closed ? n : n - 1;
+  std::vector<std::pair<int, int>> out;
+  if (nseg < 2) return out;
+  any_box_overlap(pts, nseg, closed, [&](int i, int j) {
+    if (j == i + 1 || (closed && i == 0 && j == nseg - 1)) return false;
+    if (segments_intersect(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n])) out.emplace_back(i, j);
     return false;
   });
+  return out;
+}
+
+std::pair<int, int> first_self_intersection(const Polyline2& open) {
+  std::pair<int, int> best{-1, -1};
+  for (const auto& [i, j] : self_intersections(open, false))
+    if (best.first < 0 || i < best.first || (i == best.first && j > best.second)) best = {i, j};
   return best;
+}
+
+Eigen::Vector2d intersection_point(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                                   const Eigen::Vector2d& d) {
+  const Eigen::Vector2d r = b - a, s = d - c;
+  const double den = cross(r, s);
+  if (std::abs(den) < 1e-300) return 0.5 * (b + c);
+  return a + std::clamp(cross(c - a, s) / den, 0.0, 1.0) * r;
+}
+
+Polyline2 remove_small_loops(const Polyline2& input, double max_loop, bool closed) {
+  Polyline2 pts = input;
+  for (int pass = 0; pass < 64; ++pass) {
+    const int n = static_cast<int>(pts.size());
+    std::vector<double> arc(n + 1, 0.0);  // arc[k]: length from point 0 to point k (arc[n]: closed total)
+    for (int k = 1; k <= n; ++k) arc[k] = arc[k - 1] + (pts[k % n] - pts[k - 1]).norm();
+    const double total = closed ? arc[n] : arc[n - 1];
+    struct Cut {
+      int i, j;       // crossing segments
+      bool inner;     // remove points i+1..j (else keep only them: the outer side is the small one)
+      double length;
+    };
+    std::vector<Cut> cuts;
+    for (const auto& [i, j] : self_intersections(pts, closed)) {
+      const double inner = arc[j] - arc[i + 1];
+      const double outer = closed ? total - inner : INFINITY;
+      if (std::min(inner, outer) <= max_loop) cuts.push_back({i, j, inner <= outer, std::min(inner, outer)});
+    }
+    if (cuts.empty()) break;
+    std::sort(cuts.begin(), cuts.end(), [](const Cut& a, const Cut& b) { return a.length < b.length; });
+    const Cut& outer_cut = cuts.front();
+    if (!outer_cut.inner) {
+      // The short side wraps around the start: keep the points between the crossings.
+      Polyline2 kept{intersection_point(pts[outer_cut.i], pts[(outer_cut.i + 1) % n], pts[outer_cut.j],
+                                        pts[(outer_cut.j + 1) % n])};
+      kept.insert(kept.end(), pts.begin() + outer_cut.i + 1, pts.begin() + outer_cut.j + 1);
+      pts = std::move(kept);
+      continue;
+    }
+    // Cut every small inner loop that does not overlap one already taken, in one rebuild.
+    std::vector<uint8_t> removed(n, 0);
+    std::vector<std::pair<int, Eigen::Vector2d>> inserts;
+    for (const Cut& c : cuts) {
+      if (!c.inner) continue;
+      bool clash = false;
+      for (int k = c.i; k <= c.j + 1 && !clash; ++k) clash = removed[k % n];
+      if (clash) continue;
+      for (int k = c.i + 1; k <= c.j; ++k) removed[k] = 1;
+      inserts.emplace_back(c.i, intersection_point(pts[c.i], pts[(c.i + 1) % n], pts[c.j], pts[(c.j + 1) % n]));
+    }
+    std::sort(inserts.begin(), inserts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    Polyline2 next;
+    size_t ins = 0;
+    for (int k = 0; k < n; ++k) {
+      if (!removed[k]) next.push_back(pts[k]);
+      while (ins < inserts.size() && inserts[ins].first == k) next.push_back(inserts[ins++].second);
+    }
+    pts = std::move(next);
+  }
+  return pts;
 }
 
 Polyline2 resample_closed(const Polyline2& closed, double spacing, int min_points) {

@@ -20,6 +20,16 @@ std::vector<int> crossing_edges(const Polyline2& closed);
 // Indices (i, j), i < j, of the first pair of non-adjacent intersecting segments of an open polyline
 // (segment i runs from point i to i+1), or (-1, -1) when it has none.
 std::pair<int, int> first_self_intersection(const Polyline2& open);
+// All pairs (i, j), i < j, of non-adjacent crossing segments (closed: segment n-1 joins the last point to
+// the first).
+std::vector<std::pair<int, int>> self_intersections(const Polyline2& pts, bool closed);
+// The point where segments ab and cd cross (their midpoint region when parallel).
+Eigen::Vector2d intersection_point(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                                   const Eigen::Vector2d& d);
+// Cuts out the small loops a wobbling pen draws: where the polyline crosses itself and the stretch
+// between the two crossing segments is at most max_loop long, that stretch is replaced by the crossing
+// point (for a closed polyline, whichever side of the crossing is shorter).
+Polyline2 remove_small_loops(const Polyline2& pts, double max_loop, bool closed);
 // Evenly spaced points along the closed polygon, spacing about `spacing` (at least `min_points`).
 Polyline2 resample_closed(const Polyline2& closed, double spacing, int min_points = 8);
 // Drops consecutive points closer than eps (and the last point when it repeats the first).

@@ -26,9 +26,10 @@ struct SimWorkspace {
   }
 };
 
-// Grain sizes of the parallel loops: below these a range runs on one thread.
-inline constexpr int32_t kVertexGrain = 1024;
-inline constexpr int32_t kEdgeGrain = 2048;
-inline constexpr int32_t kFaceGrain = 2048;
+// Grain sizes of the parallel loops: below these a range runs on one thread (at the paper's 2k vertices
+// two threads were slower than one with grains of 1024: 0.49 vs 0.43 ms per cycle).
+inline constexpr int32_t kVertexGrain = 4096;
+inline constexpr int32_t kEdgeGrain = 8192;
+inline constexpr int32_t kFaceGrain = 8192;
 
 }  // namespace plushie

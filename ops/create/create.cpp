@@ -21,15 +21,6 @@ double median_spacing(const Polyline2& pts) {
   return d[d.size() / 2];
 }
 
-Eigen::Vector2d segment_intersection(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                                     const Eigen::Vector2d& d) {
-  const Eigen::Vector2d r = b - a, s = d - c;
-  const double den = r.x() * s.y() - r.y() * s.x();
-  if (std::abs(den) < 1e-300) return 0.5 * (b + c);
-  const double t = ((c - a).x() * s.y() - (c - a).y() * s.x()) / den;
-  return a + std::clamp(t, 0.0, 1.0) * r;
-}
-
 // Outward unit normal of a counter-clockwise closed outline at vertex k.
 Eigen::Vector2d outward_normal(const std::vector<Eigen::Vector2d>& loop, size_t k) {
   const size_t n = loop.size();
@@ -55,6 +46,9 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
   Polyline2 pts = remove_duplicates(raw, 1e-9 * size, false);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
 
+  // A wobbling pen draws small loops: cut out those shorter than 2% of the stroke.
+  pts = remove_small_loops(pts, 0.02 * open_length(pts), false);
+
   // A hand often overshoots: the end crosses the beginning. Keep the loop between the crossing points
   // when the crossing lies near both ends.
   const double length = open_length(pts);
@@ -65,7 +59,7 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
     if (before > 0.1 * length || after > 0.1 * length)
       throw InputError("the stroke crosses itself; draw the silhouette as one loop");
     Polyline2 loop;
-    loop.push_back(segment_intersection(pts[i], pts[i + 1], pts[j], pts[j + 1]));
+    loop.push_back(intersection_point(pts[i], pts[i + 1], pts[j], pts[j + 1]));
     loop.insert(loop.end(), pts.begin() + i + 1, pts.begin() + j + 1);
     pts = remove_duplicates(loop, 1e-9 * size, true);
   } else {
@@ -77,6 +71,8 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
                        " cm apart; draw the silhouette as a closed loop");
     pts = remove_duplicates(pts, 1e-9 * size, true);
   }
+  // Closing the loop may cross a hook at either end; cut such small loops too.
+  pts = remove_small_loops(pts, 0.02 * perimeter(pts), true);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
   if (!is_simple_polygon(pts)) throw InputError("the stroke crosses itself; draw the silhouette as one loop");
   const double area = signed_area(pts);
@@ -115,8 +111,16 @@ void CreateOperation::construct(Model& model) {
     throw InputError("edge_length " + std::to_string(h) + " cm gives about " + std::to_string(int64_t(estimate(h))) +
                      " vertices, more than the limit of " + std::to_string(int64_t(params::kMaxVertices)));
 
+  // The fabric cannot follow details smaller than an edge; the jitter of a hand (or of a tablet) only
+  // makes the outline ragged. Low-pass the stroke at half the edge length (Gaussian, sigma = h / 2, as
+  // repeated (1/4, 1/2, 1/4) passes over points h / 8 apart) and fit to that.
+  auto smoothed_at = [&](double edge) {
+    Polyline2 dense = resample_closed(silhouette_, edge / 8.0, 64);
+    for (int pass = 0; pass < 32; ++pass) dense = smooth_closed(dense, 1.0);
+    return is_simple_polygon(dense) ? dense : resample_closed(silhouette_, edge / 8.0, 64);
+  };
   auto mesh_at = [&](double edge) {
-    Polyline2 outline = resample_closed(silhouette_, edge, 12);
+    Polyline2 outline = resample_closed(smoothed_at(edge), edge, 12);
     if (!is_simple_polygon(outline))
       throw InputError("the stroke has parts narrower than the edge length " + std::to_string(edge) +
                        " cm; draw it wider or set a smaller edge_length");
@@ -208,7 +212,7 @@ void CreateOperation::construct(Model& model) {
     for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
     rim_spacing_ = arc_length_fractions(outline);
   }  // the same topology serves the mirrored back patch
-  target_ = std::make_unique<PolygonDistance>(resample_closed(silhouette_, h / 4.0, 32));
+  target_ = std::make_unique<PolygonDistance>(smoothed_at(h));
   iteration_ = 0;
   best_mean_ = INFINITY;
   since_best_ = 0;

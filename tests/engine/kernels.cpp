@@ -13,7 +13,7 @@ namespace {
 
 // Runs `cycles` paper cycles on a fresh pillow inside an arena of `threads` workers.
 SimMesh run_cycles(int threads, bool gauss_seidel, int cycles) {
-  Model m = test::pillow(4.0, 0.12);  // about 7k vertices: several TBB chunks per loop
+  Model m = test::pillow(4.0, 0.08);  // about 16k vertices: several TBB chunks per loop
   PaperCycleParams p;
   p.gauss_seidel = gauss_seidel;
   PaperCycleSolver solver(p);

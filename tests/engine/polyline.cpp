@@ -77,3 +77,20 @@ TEST_CASE("redistribution puts vertices back at their arc-length fractions") {
   CHECK(r[3].isApprox(Eigen::Vector2d(0, 2)));
   CHECK(r[4].isApprox(Eigen::Vector2d(0, 0.8)));
 }
+
+TEST_CASE("small loops of a wobbling pen are cut out, large ones kept") {
+  // A line with a small curl in the middle: 0,0 -> 4,0, a loop of 0.6 around x = 2, then on to 8,0.
+  const Polyline2 curl{{0, 0}, {2.2, 0}, {2.2, 0.3}, {1.9, 0.3}, {1.9, -0.3}, {8, -0.3}};
+  const Polyline2 cut = plushie::remove_small_loops(curl, 2.0, false);
+  CHECK(plushie::first_self_intersection(cut).first == -1);
+  CHECK(cut.front().isApprox(curl.front()));
+  CHECK(cut.back().isApprox(curl.back()));
+  CHECK(plushie::remove_small_loops(curl, 0.5, false).size() == curl.size());  // loop longer than allowed
+  // A figure eight: both lobes are half the stroke, nothing is small.
+  Polyline2 eight;
+  for (int i = 0; i < 80; ++i) {
+    const double t = 2 * M_PI * i / 80;
+    eight.emplace_back(5 * std::sin(t), 5 * std::sin(t) * std::cos(t));
+  }
+  CHECK(plushie::remove_small_loops(eight, 1.0, true).size() == eight.size());
+}

@@ -9,6 +9,8 @@
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
 
+#include <random>
+
 using namespace plushie;
 using plushie::ops::CreateOperation;
 using plushie::ops::CreateParams;
@@ -64,6 +66,20 @@ TEST_CASE("hand-drawn strokes are cleaned into a closed counter-clockwise silhou
   CHECK(std::abs(signed_area(s)) == doctest::Approx(std::abs(signed_area(test::circle(5.0, 50)))).epsilon(0.05));
   // Corner points only: the last point need not repeat the first.
   CHECK(prepare_silhouette({{0, 0}, {4, 0}, {4, 4}, {0, 4}}).size() == 4);
+}
+
+TEST_CASE("a jittery, densely sampled stroke with tiny pen loops still makes a model") {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jitter(0.0, 0.05);
+  Polyline2 s;
+  for (int i = 0; i < 3000; ++i) {
+    const double a = 2 * M_PI * i / 3000;
+    s.emplace_back(6 * std::cos(a) + jitter(rng), 4 * std::sin(a) + jitter(rng));
+  }
+  REQUIRE_FALSE(first_self_intersection(s).first == -1);  // the raw stroke does cross itself
+  const Outcome o = create(s, 0.5);
+  CHECK(o.report.converged);
+  check_pattern_invariants(o.model);
 }
 
 TEST_CASE("strokes that are not a silhouette are refused") {
