@@ -9,6 +9,8 @@ add_library(plushie_engine
   sim/pressure.cpp
   sim/stretch.cpp
   sim/paper_cycle.cpp
+  sim/tension_field.cpp
+  sim/energy_solver.cpp
   op/registry.cpp
   op/params.cpp
   op/runner.cpp

@@ -8,6 +8,7 @@ add_executable(plushie_tests
   engine/sim_mesh.cpp
   engine/polyline.cpp
   engine/kernels.cpp
+  engine/energy.cpp
   engine/pattern.cpp
   engine/design.cpp
   ops/create.cpp

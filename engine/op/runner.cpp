@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
 #include <sstream>
 
 #include "engine/core/error.hpp"
@@ -26,10 +27,19 @@ std::string fit_line(std::string_view name, const RunProgress& p, const FitStatu
 
 }  // namespace
 
+SolverKind solver_kind_from_name(std::string_view name) {
+  if (name == "paper-cycle") return SolverKind::PaperCycle;
+  if (name == "tension-field") return SolverKind::TensionField;
+  throw InputError("unknown solver \"" + std::string(name) + "\" (known: paper-cycle, tension-field)");
+}
+
 OpReport run_operation(Model& document, Operation& op, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Model work = document;
-  PaperCycleSolver solver(options.sim);
+  std::unique_ptr<Solver> solver_ptr;
+  if (options.solver == SolverKind::TensionField) solver_ptr = std::make_unique<EnergySolver>(options.energy);
+  else solver_ptr = std::make_unique<PaperCycleSolver>(options.sim);
+  Solver& solver = *solver_ptr;
   RunProgress progress;
   FitStatus last;
   std::exception_ptr failure;

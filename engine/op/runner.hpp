@@ -14,6 +14,7 @@
 
 #include "engine/core/model.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/sim/energy_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
 
 namespace plushie {
@@ -25,9 +26,19 @@ struct RunProgress {
   double error_mean = 0.0, error_max = 0.0;
 };
 
+enum class SolverKind {
+  PaperCycle,    // the paper's cycle with the final projection (engine/sim/paper_cycle.hpp), the default
+  TensionField,  // L-BFGS on the per-triangle stretch-limit energy (engine/sim/energy_solver.hpp)
+};
+
+// "paper-cycle" or "tension-field"; throws InputError for anything else.
+SolverKind solver_kind_from_name(std::string_view name);
+
 struct RunOptions {
+  SolverKind solver = SolverKind::PaperCycle;
   PaperCycleParams sim;
-  int chunk_cycles = 100;   // cycles between observer calls and cancellation checks
+  EnergyParams energy;
+  int chunk_cycles = 100;   // solver steps between observer calls and cancellation checks
   const std::atomic<bool>* cancel = nullptr;
   // Called on the graph's worker thread after every chunk with the working model (read-only).
   std::function<void(const Model&, const RunProgress&)> on_shape;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "engine/core/sim_mesh.hpp"
+#include "engine/sim/solver.hpp"
 #include "engine/sim/workspace.hpp"
 
 namespace plushie {
@@ -41,18 +42,10 @@ struct PaperCycleParams {
   int max_cycles = 20000;         // per equilibrium, a guard against non-termination
 };
 
-struct SimStatus {
-  int64_t cycles = 0;          // cycles run since the last reset(), projection sweeps counted as 1/10 each
-  int64_t projection_sweeps = 0;
-  bool converged = false;      // equilibrium reached and stretch within the limit
-  bool exhausted = false;      // a guard stopped it first
-  double drift = 0.0;          // last measured drift per cycle, in units of alpha
-  double max_stretch = 0.0;    // measured at the end
-};
-
-class PaperCycleSolver {
+class PaperCycleSolver final : public Solver {
  public:
   explicit PaperCycleSolver(PaperCycleParams params = {}) : params_(params) {}
+  std::string_view name() const override { return "paper-cycle"; }
 
   // Starts a new equilibrium search on mesh (after a compile or a rest-length change) from its current
   // shape. warm: the rest lengths changed a little since the last run (a fit step); the shape then
@@ -60,12 +53,12 @@ class PaperCycleSolver {
   // current positions, so the cycle needs a few windows instead of re-inflating the stretch it carries.
   // (Resuming from the projected shape at a smaller pressure step was measured and is slower: the shape
   // creeps by at most alpha per cycle.)
-  void reset(SimMesh& mesh, bool warm = false);
+  void reset(SimMesh& mesh, bool warm = false) override;
   // One cycle: pressure then the edge iterations.
   void cycle(SimMesh& mesh);
   // Runs at most `budget` cycles; stops early on convergence. Throws NumericalError on NaN.
-  SimStatus run(SimMesh& mesh, int64_t budget);
-  const SimStatus& status() const { return status_; }
+  SimStatus run(SimMesh& mesh, int64_t budget) override;
+  const SimStatus& status() const override { return status_; }
   float alpha() const { return alpha_; }
   const PaperCycleParams& params() const { return params_; }
 

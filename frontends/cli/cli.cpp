@@ -21,10 +21,12 @@ namespace {
 
 constexpr const char* kUsage =
     "usage:\n"
-    "  plushie run DESIGN.json --out DIR [--threads N]   replay a design headless and write its outputs\n"
+    "  plushie run DESIGN.json --out DIR [--threads N] [--solver NAME]\n"
+    "                                                    replay a design headless and write its outputs\n"
     "  plushie demo [--out DIR]                          run the shipped bear example (default DIR: plushie-demo)\n"
     "  plushie --help | --version\n"
     "\n"
+    "solvers: paper-cycle (default: the paper's cycle), tension-field (L-BFGS, per-triangle stretch limit)\n"
     "outputs in DIR: model.obj, pattern.json, pattern.svg, report.json\n"
     "exit codes: 0 success, 2 bad input, 1 other failure\n";
 
@@ -33,9 +35,8 @@ struct UsageError : std::runtime_error {
 };
 
 int replay_and_write(const Design& design, const std::string& label, const std::filesystem::path& out_dir,
-                     std::ostream& err) {
+                     RunOptions options, std::ostream& err) {
   const OperationRegistry registry = ops::default_registry();
-  RunOptions options;
   options.log = [&](const std::string& line) { err << label << ": " << line << '\n' << std::flush; };
   Replay r;
   try {
@@ -84,6 +85,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     std::string design_path, out_dir;
     int threads = 0;
+    RunOptions options;
     size_t i = 1;
     if (cmd == "run") {
       if (args.size() < 2 || args[1].rfind("--", 0) == 0) throw UsageError("run needs a design file");
@@ -108,6 +110,12 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
         } catch (const std::exception&) {
           throw UsageError("--threads needs a whole number from 1 to 1024, not \"" + v + "\"");
         }
+      } else if (a == "--solver" && cmd == "run") {
+        try {
+          options.solver = solver_kind_from_name(value());
+        } catch (const InputError& e) {
+          throw UsageError(e.what());
+        }
       } else throw UsageError("unknown option \"" + a + "\"");
     }
     if (cmd == "run" && out_dir.empty()) throw UsageError("run needs --out DIR");
@@ -124,7 +132,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       err << label << ": " << e.what() << '\n';
       return 2;
     }
-    return replay_and_write(design, label, out_dir, err);
+    return replay_and_write(design, label, out_dir, options, err);
   } catch (const UsageError& e) {
     err << "plushie: " << e.what() << "\n\n" << kUsage;
     return 2;
