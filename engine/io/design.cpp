@@ -31,6 +31,7 @@ Design parse_design(std::string_view text) {
   auto ops = j.find("ops");
   if (ops == j.end()) throw InputError("$.ops: missing (a list of operations)");
   if (!ops->is_array()) throw InputError("$.ops: not a list");
+  if (ops->empty()) throw InputError("$.ops: empty; a design starts with a create operation");
   if (ops->size() > params::kMaxOps)
     throw InputError("$.ops: " + std::to_string(ops->size()) + " operations, more than the limit of " +
                      std::to_string(params::kMaxOps));
@@ -39,7 +40,8 @@ Design parse_design(std::string_view text) {
     const std::string p = "$.ops[" + std::to_string(i) + "]";
     if (!op.is_object()) throw InputError(p + ": not an object");
     auto name = op.find("op");
-    if (name == op.end() || !name->is_string()) throw InputError(p + ".op: missing (the operation's name)");
+    if (name == op.end()) throw InputError(p + ".op: missing (the operation's name)");
+    if (!name->is_string()) throw InputError(p + ".op: not a string (the operation's name)");
     d.ops.push_back(op);
   }
   return d;

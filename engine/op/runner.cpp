@@ -64,12 +64,21 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   });
 
   int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
+  auto last_log = t0;
   SimNode simulate(g, flow::serial, [&](Step s, SimNode::output_ports_type& out) {
     if (failure) return;
     try {
       if (cancelled()) throw Cancelled();
       const SimStatus st = solver.run(work.mesh, options.chunk_cycles);
       progress.cycles = cycles_before_reset + st.cycles;
+      // Long equilibria (large meshes) report every few seconds so a user is not left in silence.
+      if (options.log && std::chrono::steady_clock::now() - last_log > std::chrono::seconds(5)) {
+        last_log = std::chrono::steady_clock::now();
+        std::ostringstream line;
+        line << op.name() << ": simulating (" << solver.name() << "), " << progress.cycles << " steps, "
+             << static_cast<int64_t>(std::chrono::duration<double>(last_log - t0).count()) << " s";
+        options.log(line.str());
+      }
       progress.at_equilibrium = st.converged || st.exhausted;
       if (options.on_shape) options.on_shape(work, progress);
       if (progress.at_equilibrium) std::get<1>(out).try_put(s);

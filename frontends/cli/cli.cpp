@@ -125,6 +125,13 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
     const std::string label = cmd == "run" ? design_path : "demo (examples/bear.json)";
+    {
+      std::error_code ec;
+      if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) {
+        err << label << ": --out " << out_dir << ": exists and is not a folder\n";
+        return 2;
+      }
+    }
     Design design;
     try {
       design = cmd == "run" ? load_design_file(design_path) : parse_design(kDemoDesign);
