@@ -161,6 +161,8 @@ TEST_CASE("bad designs exit with 2, one clear line, and leave the output folder 
       {"huge.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1e300,1],[1,0]]}]})", "outside the limit"},
       {"unknown.json", R"({"plushie":1,"ops":[{"op":"teleport"}]})", "op 0 (teleport): unknown operation"},
       {"broken.json", R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,)", "malformed JSON"},
+      {"noops.json", R"({"plushie":1,"ops":[]})", "$.ops: empty"},
+      {"opnum.json", R"({"plushie":1,"ops":[{"op":5}]})", "$.ops[0].op: not a string"},
       {"second.json", R"({"plushie":1,"edge_length":0.5,"ops":[{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]},{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]}]})",
        "op 1 (create): create needs an empty canvas"},
   };
@@ -180,6 +182,24 @@ TEST_CASE("bad designs exit with 2, one clear line, and leave the output folder 
   const CliResult missing = invoke({"run", (dir.path / "nope.json").string(), "--out", out.string()});
   CHECK(missing.code == 2);
   CHECK(missing.err.find("nope.json: cannot read the file") != std::string::npos);
+}
+
+TEST_CASE("output folder and solver options are checked before any work") {
+  test::TempDir dir;
+  const std::string design = write_design(dir, "d.json", circle_design(3.0, 0.8));
+  std::ofstream(dir.path / "afile") << "x";
+  const CliResult file = invoke({"run", design, "--out", (dir.path / "afile").string()});
+  CHECK(file.code == 2);
+  CHECK(file.err.find("exists and is not a folder") != std::string::npos);
+  CHECK(test::read_file(dir.path / "afile") == "x");
+  const CliResult bad = invoke({"run", design, "--out", (dir.path / "o").string(), "--solver", "magic"});
+  CHECK(bad.code == 2);
+  CHECK(bad.err.find("unknown solver \"magic\"") != std::string::npos);
+  const CliResult tf = invoke({"run", design, "--out", (dir.path / "tf").string(), "--solver", "tension-field"});
+  INFO(tf.err);
+  CHECK(tf.code == 0);
+  const auto report = nlohmann::json::parse(test::read_file(dir.path / "tf" / "report.json"));
+  CHECK(report["model"]["max_stretch"].get<double>() < 0.02);
 }
 
 TEST_CASE("demo runs the shipped bear end to end") {
