@@ -9,6 +9,7 @@ add_executable(plushie_tests
   engine/polyline.cpp
   engine/kernels.cpp
   engine/energy.cpp
+  engine/transactions.cpp
   engine/pattern.cpp
   engine/design.cpp
   ops/create.cpp

@@ -1,0 +1,134 @@
+// Every registered operation either commits a complete new document or leaves the old one bit for bit:
+// bad input, a numerical failure or a cancellation half-way changes nothing. Generic over the registry,
+// so operations that land later are covered without new tests here.
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/core/error.hpp"
+#include "engine/io/export.hpp"
+#include "engine/op/params.hpp"
+#include "engine/op/runner.hpp"
+#include "ops/registry.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+namespace {
+
+// Everything a document holds, as text: any change shows up in the comparison.
+std::string snapshot(const Model& m) {
+  std::string s = pattern_json(m) + model_obj(m);
+  s += std::to_string(m.edge_length) + "/" + std::to_string(m.pattern.next_patch_id) + "/" +
+       std::to_string(m.pattern.next_seam_id);
+  for (float r : m.mesh.rest) s += std::to_string(r) + ",";
+  return s;
+}
+
+Model created_document() {
+  Model m;
+  m.edge_length = 0.8;
+  ops::CreateOperation op(test::circle(4.0, 40), View{});
+  run_operation(m, op, {});
+  return m;
+}
+
+// Applies one op to a copy of doc as the CLI does; returns whether it failed.
+bool apply(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, const RunOptions& opt = {}) {
+  try {
+    OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
+    auto op = reg.make(j.at("op").get<std::string>(), in);
+    run_operation(doc, *op, opt);
+    return false;
+  } catch (const InputError&) {
+    return true;
+  } catch (const NumericalError&) {
+    return true;
+  } catch (const Cancelled&) {
+    return true;
+  }
+}
+
+// An operation that breaks the simulation on purpose.
+class PoisonOperation final : public Operation {
+ public:
+  std::string_view name() const override { return "poison"; }
+  void construct(Model& m) override {
+    ops::CreateOperation inner(test::circle(2.0, 30), View{});
+    inner.construct(m);
+    m.mesh.x[5] = std::numeric_limits<float>::infinity();
+  }
+  FitStatus fit(Model&) override {
+    FitStatus s;
+    s.done = s.converged = true;
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("bad input to any registered operation leaves the document bit for bit") {
+  const OperationRegistry reg = ops::default_registry();
+  const std::vector<nlohmann::json> extras = {
+      nlohmann::json::object(),
+      {{"stroke", 5}},
+      {{"stroke", {{0, 0}, {0, 0}, {0, 0}}}},
+      {{"stroke", {{0, 0}, {1, 1}, {2, 2}, {3, 3}}}},
+      {{"stroke", {{0, 0}, {10, 10}, {10, 0}, {0, 10}}}},
+      {{"stroke", {{0, 0}, {1, 0}, {1, 1}}}, {"bogus", true}},
+      {{"stroke", {{0, 0}, {1, 0}, {1, 1}}}, {"view", "up"}},
+      {{"stroke", {{0, 0}, {1e5, 0}, {1, 1}}}},
+  };
+  for (const Model& start : {Model{}, created_document()}) {
+    for (const auto& entry : reg.entries()) {
+      for (const auto& extra : extras) {
+        nlohmann::json j = extra;
+        j["op"] = entry.name;
+        CAPTURE(j.dump());
+        Model doc = start;
+        const std::string before = snapshot(doc);
+        if (apply(doc, reg, j)) CHECK(snapshot(doc) == before);
+      }
+    }
+  }
+}
+
+TEST_CASE("an operation cancelled half-way changes nothing") {
+  const OperationRegistry reg = ops::default_registry();
+  Model doc;
+  doc.edge_length = 0.5;
+  const std::string before = snapshot(doc);
+  std::atomic<bool> cancel{false};
+  RunOptions opt;
+  opt.cancel = &cancel;
+  opt.on_shape = [&](const Model&, const RunProgress& p) {
+    if (p.cycles >= 200) cancel = true;
+  };
+  nlohmann::json j = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(3.0, 30)) j["stroke"].push_back({p.x(), p.y()});
+  CHECK(apply(doc, reg, j, opt));
+  CHECK(snapshot(doc) == before);
+}
+
+TEST_CASE("a simulation that goes non-finite is rolled back with an error that says so") {
+  Model doc;
+  doc.edge_length = 0.8;
+  const std::string before = snapshot(doc);
+  PoisonOperation poison;
+  CHECK_THROWS_WITH_AS(run_operation(doc, poison, {}), doctest::Contains("non-finite"), NumericalError);
+  CHECK(snapshot(doc) == before);
+}
+
+TEST_CASE("microscopic and enormous models stay finite and valid") {
+  for (double r : {0.05, 500.0}) {  // 1 mm and 10 m across
+    CAPTURE(r);
+    Model m;
+    ops::CreateOperation op(test::circle(r, 50), View{});
+    const OpReport rep = run_operation(m, op, {});
+    CHECK(rep.converged);
+    CHECK(m.mesh.all_finite());
+    CHECK(m.mesh.max_stretch() <= 0.031);
+    for (const auto& p : m.pattern.patches) CHECK(p.validity_problem().empty());
+    CHECK(rep.error_mean < 0.01 * 2 * r);
+  }
+}
