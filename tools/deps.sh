@@ -3,6 +3,10 @@
 set -euo pipefail
 PLUSHIE_PACKAGES=(cmake ninja-build g++ ccache pkg-config
   libtbb-dev libeigen3-dev libopenmesh-dev libcgal-dev nlohmann-json3-dev doctest-dev)
+# The reliability checks (tools/fuzz.sh, sanitizer builds) also need clang's libFuzzer and python3.
+if [ "${PLUSHIE_FUZZ_DEPS:-0}" = 1 ]; then
+  PLUSHIE_PACKAGES+=(clang libclang-rt-14-dev python3)
+fi
 missing=()
 for p in "${PLUSHIE_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

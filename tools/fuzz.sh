@@ -7,6 +7,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 build="$root/build-fuzz"
+PLUSHIE_FUZZ_DEPS=1 bash "$root/tools/deps.sh"
 if [ ! -f "$build/build.ninja" ]; then
   CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DPLUSHIE_BUILD_FUZZERS=ON -DPLUSHIE_BUILD_TESTS=OFF -DPLUSHIE_BUILD_PERF=OFF
