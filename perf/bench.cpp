@@ -8,6 +8,11 @@
 //           also ns per edge per stretch sweep
 //   create: a full create (stroke -> converged, fitted pattern), wall time, cycles and fit iterations
 // --quick skips the 200k create (minutes on 2 cores). Figures go to docs/performance.md.
+//
+//   plushie_bench --stuffed [--max-vertices N]
+//
+// Time from the flat pattern to the stuffed shape (no fitting), with each solver: the paper's cycle with
+// its projection, and one-level L-BFGS on the tension field; scenes up to N vertices (default 25,000).
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -17,11 +22,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include "engine/op/runner.hpp"
+#include "engine/sim/energy_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
 #include "ops/create/create.hpp"
 
@@ -48,8 +55,49 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 }  // namespace
 
+int stuffed_table(int max_vertices) {
+  const std::vector<Scene> scenes = {{"pillow-2k", 0.88}, {"pillow-20k", 0.28}, {"pillow-200k", 0.088}};
+  std::printf("%-12s %-14s %8s %10s %9s %11s %12s %10s\n", "scene", "solver", "vertices", "ms", "steps", "radius/a",
+              "thick/radius", "stretch");
+  for (const Scene& sc : scenes) {
+    for (int kind = 0; kind < 2; ++kind) {
+      Model m;
+      m.edge_length = sc.edge_length;
+      ops::CreateOperation op(circle(10.0, 400), View{});
+      op.construct(m);
+      if (m.mesh.num_vertices() > max_vertices) continue;
+      std::unique_ptr<Solver> solver;
+      if (kind == 0) solver = std::make_unique<PaperCycleSolver>();
+      else solver = std::make_unique<EnergySolver>();
+      const auto t0 = Clock::now();
+      solver->reset(m.mesh);
+      const SimStatus st = solver->run(m.mesh, 10'000'000);
+      const double ms = ms_since(t0);
+      double r = 0, zmin = 1e30, zmax = -1e30;
+      for (int v = 0; v < m.mesh.num_vertices(); ++v) {
+        r = std::max(r, double(std::hypot(m.mesh.x[v], m.mesh.y[v])));
+        zmin = std::min(zmin, double(m.mesh.z[v]));
+        zmax = std::max(zmax, double(m.mesh.z[v]));
+      }
+      std::printf("%-12s %-14s %8d %10.0f %9lld %11.4f %12.4f %10.4f%s\n", sc.name, std::string(solver->name()).c_str(),
+                  m.mesh.num_vertices(), ms, static_cast<long long>(st.cycles), r / 10.0, (zmax - zmin) / r,
+                  m.mesh.max_stretch(), st.converged ? "" : " (not converged)");
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--stuffed")) {
+      int max_vertices = 25000;
+      for (int j = i + 1; j + 1 < argc; ++j)
+        if (!std::strcmp(argv[j], "--max-vertices")) max_vertices = std::atoi(argv[j + 1]);
+      return stuffed_table(max_vertices);
+    }
+  }
   std::string csv_path;
   std::vector<int> threads = {1, 2};
   for (int i = 1; i < argc; ++i) {

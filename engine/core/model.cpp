@@ -20,12 +20,9 @@ void Model::compile() {
   // Map every pattern edge to its 3D edge, once per topology, so rest-length updates are a flat pass.
   rest_sources_.clear();
   auto find_edge = [&](int32_t a, int32_t b) {
-    const int32_t lo = std::min(a, b), hi = std::max(a, b);
-    for (int32_t k = mesh.ve_offset[lo]; k < mesh.ve_offset[lo + 1]; ++k) {
-      const int32_t e = mesh.ve_edge[k] >> 1;
-      if (mesh.edge_v1[e] == hi && mesh.edge_v0[e] == lo) return e;
-    }
-    throw std::logic_error("Model::compile: pattern edge missing from the 3D mesh");
+    const int32_t e = mesh.find_edge(a, b);
+    if (e < 0) throw std::logic_error("Model::compile: pattern edge missing from the 3D mesh");
+    return e;
   };
   for (int32_t pi = 0; pi < static_cast<int32_t>(pattern.patches.size()); ++pi) {
     const auto& pm = pattern.patches[pi].mesh();
@@ -37,7 +34,6 @@ void Model::compile() {
   }
   rest_count_.assign(mesh.num_edges(), 0.0f);
   for (const auto& s : rest_sources_) rest_count_[s.edge] += 1.0f;
-  ++topology_version_;
   update_rest_lengths();
 }
 

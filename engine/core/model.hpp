@@ -28,8 +28,6 @@ class Model {
   // Recomputes every rest length from the pattern geometry (after a fit step moved pattern vertices).
   // A 3D edge sewn from two pattern edges takes their mean.
   void update_rest_lengths();
-  // Bumped by compile(): solvers and caches keyed on the topology compare it.
-  uint64_t topology_version() const { return topology_version_; }
 
  private:
   struct RestSource {
@@ -37,7 +35,6 @@ class Model {
   };
   std::vector<RestSource> rest_sources_;
   std::vector<float> rest_count_;
-  uint64_t topology_version_ = 0;
 };
 
 }  // namespace plushie

@@ -103,6 +103,15 @@ void SimMesh::build_topology() {
   }
 }
 
+int32_t SimMesh::find_edge(int32_t a, int32_t b) const {
+  const int32_t lo = std::min(a, b), hi = std::max(a, b);
+  for (int32_t k = ve_offset[lo]; k < ve_offset[lo + 1]; ++k) {
+    const int32_t e = ve_edge[k] >> 1;
+    if (edge_v0[e] == lo && edge_v1[e] == hi) return e;
+  }
+  return -1;
+}
+
 double SimMesh::mean_rest_length() const {
   if (rest.empty()) return 0.0;
   double s = 0.0;

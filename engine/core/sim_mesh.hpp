@@ -36,6 +36,8 @@ struct SimMesh {
   int32_t num_faces() const { return static_cast<int32_t>(tri.size()); }
   int32_t num_edges() const { return static_cast<int32_t>(edge_v0.size()); }
   int32_t num_colors() const { return static_cast<int32_t>(color_offset.size()) - 1; }
+  // The edge joining a and b, or -1.
+  int32_t find_edge(int32_t a, int32_t b) const;
   // The vertex at the other end of edge code ve_edge[k] (e*2+side).
   int32_t other_end(int32_t code) const { return (code & 1) ? edge_v0[code >> 1] : edge_v1[code >> 1]; }
 

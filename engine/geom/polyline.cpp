@@ -80,22 +80,6 @@ double signed_area(const Polyline2& closed) {
   return 0.5 * a;
 }
 
-Eigen::Vector2d polygon_centroid(const Polyline2& closed) {
-  Eigen::Vector2d c(0, 0);
-  double a = 0.0;
-  const size_t n = closed.size();
-  for (size_t i = 0; i < n; ++i) {
-    const double w = cross(closed[i], closed[(i + 1) % n]);
-    a += w;
-    c += w * (closed[i] + closed[(i + 1) % n]);
-  }
-  if (std::abs(a) < 1e-300) {
-    for (const auto& p : closed) c += p;
-    return n ? Eigen::Vector2d(c / static_cast<double>(n)) : c;
-  }
-  return c / (3.0 * a);
-}
-
 double perimeter(const Polyline2& closed) {
   double l = 0.0;
   for (size_t i = 0; i < closed.size(); ++i) l += (closed[(i + 1) % closed.size()] - closed[i]).norm();

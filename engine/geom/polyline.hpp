@@ -11,7 +11,6 @@ using Polyline2 = std::vector<Eigen::Vector2d>;
 double triangle_area(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
 double signed_area(const Polyline2& closed);  // > 0 when counter-clockwise
 double perimeter(const Polyline2& closed);
-Eigen::Vector2d polygon_centroid(const Polyline2& closed);  // area centroid
 double open_length(const Polyline2& open);
 // True when no two non-adjacent edges of the closed polygon touch (and it has >= 3 points).
 bool is_simple_polygon(const Polyline2& closed);
@@ -54,7 +53,6 @@ class PolygonDistance {
   Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
   // Positive inside the polygon, negative outside.
   double signed_distance(const Eigen::Vector2d& p) const;
-  const Polyline2& polygon() const { return poly_; }
 
  private:
   Polyline2 poly_;

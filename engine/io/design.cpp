@@ -14,7 +14,7 @@ Design parse_design(std::string_view text) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
     // e.what() carries "[json.exception.parse_error.101] parse error at line L, column C: ..."
     std::string what = e.what();
     const auto pos = what.find("] ");
@@ -60,14 +60,6 @@ Design load_design_file(const std::string& path) {
   return parse_design(buf.str());
 }
 
-nlohmann::json design_to_json(const Design& design) {
-  nlohmann::json j;
-  j["plushie"] = 1;
-  if (design.edge_length > 0) j["edge_length"] = design.edge_length;
-  j["ops"] = design.ops;
-  return j;
-}
-
 Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options) {
   Replay r;
   r.model.edge_length = design.edge_length;
@@ -84,6 +76,10 @@ Replay replay_design(const Design& design, const OperationRegistry& registry, co
       throw InputError(where + ": " + e.what());
     } catch (const NumericalError& e) {
       throw NumericalError(where + ": " + e.what());
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + ": internal error: " + e.what());
     }
   }
   return r;

@@ -1,5 +1,5 @@
 #pragma once
-// The design file (interface.md): {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ]}.
+// The design file (shared/interface.md, the outside contract): {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ]}.
 // parse_design checks the envelope; each op's own fields are checked by its plugin when it is built.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,7 +21,6 @@ struct Design {
 Design parse_design(std::string_view text);
 // Reads the file (at most params::kMaxFileBytes) and parses it.
 Design load_design_file(const std::string& path);
-nlohmann::json design_to_json(const Design& design);
 
 struct Replay {
   Model model;

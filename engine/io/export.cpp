@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/geom/polyline.hpp"
+
 namespace plushie {
 
 namespace {
@@ -20,7 +22,7 @@ std::string num(double v, int digits = 6) {
 }
 
 // Rounds for JSON so that outputs stay readable and stable.
-double rounded(double v, double unit = 1e-6) { return std::round(v / unit) * unit; }
+double rounded(double v, double per_unit = 1e6) { return std::round(v * per_unit) / per_unit; }
 
 }  // namespace
 
@@ -133,7 +135,12 @@ std::string pattern_svg(const Model& model) {
       const Eigen::Vector2d a = p.uv(side.vertices[mid - 1]), b = p.uv(side.vertices[mid]);
       Eigen::Vector2d t = (b - a);
       if (t.norm() > 0) t.normalize();
-      const Eigen::Vector2d inward(-t.y(), t.x());  // boundary runs CCW: the inside is to the left
+      // Place the number just inside the patch (a side may run either way round the outline).
+      const auto loops = p.boundary_loops();
+      Polyline2 outline;
+      for (int32_t v : loops.at(0)) outline.push_back(p.uv(v));
+      Eigen::Vector2d inward(-t.y(), t.x());
+      if (!point_in_polygon(0.5 * (a + b) + 1.2 * font * inward, outline)) inward = -inward;
       const Eigen::Vector2d q = to_svg(*pl, 0.5 * (a + b) + 1.2 * font * inward);
       out << "<text class=\"seam\" x=\"" << num(q.x()) << "\" y=\"" << num(q.y()) << "\" font-size=\"" << font
           << "\" text-anchor=\"middle\" font-family=\"sans-serif\" fill=\"#b00\">" << s.id << "</text>\n";
@@ -153,7 +160,7 @@ std::string report_json(const Model& model, const std::vector<OpReport>& reports
                         {"converged", r.converged},
                         {"iterations", r.iterations},
                         {"cycles", r.cycles},
-                        {"wall_ms", rounded(r.wall_ms, 0.01)},
+                        {"wall_ms", rounded(r.wall_ms, 100)},
                         {"fit_error", {{"mean", rounded(r.error_mean)}, {"max", rounded(r.error_max)}}}};
     if (!r.note.empty()) o["note"] = r.note;
     j["ops"].push_back(std::move(o));
@@ -167,7 +174,7 @@ std::string report_json(const Model& model, const std::vector<OpReport>& reports
                 {"edge_length", rounded(model.edge_length)},
                 {"max_stretch", rounded(m.max_stretch())},
                 {"max_seam_mismatch", rounded(model.pattern.max_seam_mismatch())},
-                {"volume_cm3", rounded(m.volume(), 1e-3)}};
+                {"volume_cm3", rounded(m.volume(), 1e3)}};
   return j.dump(1);
 }
 

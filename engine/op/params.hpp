@@ -1,6 +1,6 @@
 #pragma once
 // Reading and checking the fields of a design file. Every check throws InputError with the field's JSON
-// path, so a message reads like `ops[2].stroke[14]: not a number`. The limits are documented in
+// path, so a message reads like `$.ops[2].stroke[14]: coordinate 0 is not a number`. The limits are documented in
 // docs/design-file.md.
 #include <nlohmann/json.hpp>
 #include <initializer_list>

@@ -36,7 +36,6 @@ class EnergySolver final : public Solver {
 
   // The residual (see above) of the mesh's current shape, for tests and reports.
   double residual(const SimMesh& mesh);
-  const TensionFieldParams& energy_params() const { return tf_; }
 
  private:
   EnergyParams params_;

@@ -69,7 +69,8 @@ double PaperCycleSolver::max_drift(const SimMesh& m) const {
 
 void PaperCycleSolver::project(SimMesh& mesh, int64_t budget) {
   const float beta = static_cast<float>(params_.projection_beta);
-  // Sweeps in groups of ten (one cycle's worth), re-weighting by the current face areas between groups.
+  // Sweeps in groups of ten (counted as one cycle). They weight stretched edges equally, so the face
+  // areas and edge weights of the cycle are not needed here.
   for (int64_t i = 0; i < budget; ++i) {
     status_.max_stretch = mesh.max_stretch();
     if (status_.max_stretch <= params_.stretch_limit) {
@@ -80,8 +81,6 @@ void PaperCycleSolver::project(SimMesh& mesh, int64_t budget) {
       status_.exhausted = true;
       return;
     }
-    compute_face_geometry(mesh, ws_);
-    compute_edge_weights(mesh, ws_);
     for (int k = 0; k < 10; ++k) stretch_sweep(mesh, ws_, beta, /*stretched_only=*/true);
     status_.projection_sweeps += 10;
     ++status_.cycles;

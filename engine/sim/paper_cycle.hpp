@@ -9,12 +9,13 @@
 // vertex by the same fraction of an edge at any mesh size.
 //
 // Why a projection at the end: at the cycle's equilibrium each pressure step is undone by the edge step,
-// which needs a residual stretch roughly proportional to alpha (measured on examples/bear.json at 1.4k
-// vertices: 15% at alpha = 1% of an edge, 5.7% at 0.3%, 1.8% at 0.05%, the last after 3,300 cycles). The
+// which needs a residual stretch roughly proportional to alpha (measured on the first bear example at
+// 1.4k vertices: 15% at alpha = 1% of an edge, 8.7% at 0.64%, 3.1% at 0.17%, 1.8% at 0.09%, the last
+// after 3,300 cycles; docs/solver.md). The
 // stuffed shape is the limit alpha -> 0. Reaching it by shrinking alpha is slow, because the shape creeps
 // by at most alpha per cycle; instead, once the cycle has converged, stretch sweeps without pressure
 // (over-relaxed, `projection_beta`) pull the over-long edges back until none exceeds stretch_limit. On the
-// bear this takes 40 to 110 cycles' worth of sweeps and ends at the same volume as the slow anneal
+// bear this takes 400 to 1,500 sweeps and ends at the same volume as the slow anneal
 // (1,291 vs 1,284 cm^3, the anneal stopping at 1.8% stretch instead of 3%).
 //
 // Convergence: every `window` cycles the solver compares the positions with those at the window's start.
@@ -59,7 +60,6 @@ class PaperCycleSolver final : public Solver {
   // Runs at most `budget` cycles; stops early on convergence. Throws NumericalError on NaN.
   SimStatus run(SimMesh& mesh, int64_t budget) override;
   const SimStatus& status() const override { return status_; }
-  float alpha() const { return alpha_; }
   const PaperCycleParams& params() const { return params_; }
 
  private:

@@ -10,12 +10,13 @@
 namespace plushie {
 
 struct SimStatus {
-  int64_t cycles = 0;          // solver steps since the last reset(): paper cycles, or L-BFGS iterations
+  int64_t cycles = 0;          // solver steps since the last reset(): paper cycles (each 10 projection
+                               // sweeps count as one), or L-BFGS iterations
   int64_t projection_sweeps = 0;
   bool converged = false;      // equilibrium reached and stretch within the limit
   bool exhausted = false;      // a guard stopped it first
   double drift = 0.0;          // paper cycle: last drift per cycle, in units of alpha
-  double residual = 0.0;       // energy solver: largest force imbalance relative to the pressure load
+  double residual = 0.0;       // energy solver: RMS force imbalance relative to the pressure load
   double max_stretch = 0.0;    // measured at the end
 };
 

@@ -75,7 +75,7 @@ void stretch_sweep(SimMesh& m, const SimWorkspace& ws, float beta, bool stretche
                       [&](const auto& r) {
       for (int32_t k = r.begin(); k != r.end(); ++k) {
         const int32_t v = m.color_vertex[k];
-        if (m.pinned[v] || ws.vertex_wsum[v] <= 0.0f) continue;
+        if (m.pinned[v] || (!stretched_only && ws.vertex_wsum[v] <= 0.0f)) continue;
         const float vx = m.x[v], vy = m.y[v], vz = m.z[v];
         float sx = 0, sy = 0, sz = 0, active_w = 0;
         for (int32_t j = m.ve_offset[v]; j < m.ve_offset[v + 1]; ++j) {

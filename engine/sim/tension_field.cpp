@@ -9,6 +9,7 @@
 // is summed by tbb::parallel_deterministic_reduce over a fixed simple_partitioner split, so energy and
 // gradient are bit-identical for any thread count.
 #include "engine/sim/tension_field.hpp"
+#include "engine/sim/workspace.hpp"
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -23,16 +24,10 @@ namespace plushie {
 
 namespace {
 
-constexpr int32_t kFaceChunk = 2048;
-constexpr int32_t kVertexChunk = 2048;
-
 int32_t edge_of(const SimMesh& m, int32_t a, int32_t b) {
-  const int32_t lo = std::min(a, b), hi = std::max(a, b);
-  for (int32_t k = m.ve_offset[lo]; k < m.ve_offset[lo + 1]; ++k) {
-    const int32_t e = m.ve_edge[k] >> 1;
-    if (m.edge_v0[e] == lo && m.edge_v1[e] == hi) return e;
-  }
-  throw std::logic_error("TriangleRest: triangle edge missing");
+  const int32_t e = m.find_edge(a, b);
+  if (e < 0) throw std::logic_error("TriangleRest: triangle edge missing");
+  return e;
 }
 
 struct Stretches {
@@ -104,7 +99,7 @@ double tension_field_energy(const SimMesh& m, const TriangleRest& rest, const Te
   const double k = prm.stiffness, smax = prm.stretch_max, p = prm.pressure;
 
   const double energy = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<int32_t>(0, nf, kFaceChunk), 0.0,
+      tbb::blocked_range<int32_t>(0, nf, kFaceGrain), 0.0,
       [&](const tbb::blocked_range<int32_t>& r, double acc) {
         for (int32_t f = r.begin(); f != r.end(); ++f) {
           const auto& t = m.tri[f];
@@ -157,7 +152,7 @@ double tension_field_energy(const SimMesh& m, const TriangleRest& rest, const Te
       },
       [](double a, double b) { return a + b; }, tbb::simple_partitioner());
 
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, nv, kVertexChunk), [&](const auto& r) {
+  tbb::parallel_for(tbb::blocked_range<int32_t>(0, nv, kVertexGrain), [&](const auto& r) {
     for (int32_t v = r.begin(); v != r.end(); ++v) {
       double g[3] = {0, 0, 0};
       if (!m.pinned[v]) {

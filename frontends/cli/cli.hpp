@@ -1,5 +1,6 @@
 #pragma once
-// The headless command line (interface.md): `plushie run DESIGN.json --out DIR [--threads N]`,
+// The headless command line (shared/interface.md, the outside contract):
+// `plushie run DESIGN.json --out DIR [--threads N] [--solver NAME]`,
 // `plushie demo [--out DIR]`, `--help`, `--version`. Kept apart from main() so tests call it directly.
 #include <iosfwd>
 #include <string>

@@ -119,8 +119,10 @@ void CreateOperation::construct(Model& model) {
     for (int pass = 0; pass < 32; ++pass) dense = smooth_closed(dense, 1.0);
     return is_simple_polygon(dense) ? dense : resample_closed(silhouette_, edge / 8.0, 64);
   };
+  Polyline2 smoothed;
   auto mesh_at = [&](double edge) {
-    Polyline2 outline = resample_closed(smoothed_at(edge), edge, 12);
+    smoothed = smoothed_at(edge);
+    Polyline2 outline = resample_closed(smoothed, edge, 12);
     if (!is_simple_polygon(outline))
       throw InputError("the stroke has parts narrower than the edge length " + std::to_string(edge) +
                        " cm; draw it wider or set a smaller edge_length");
@@ -141,10 +143,14 @@ void CreateOperation::construct(Model& model) {
   // read counter-clockwise from the fabric's outside. Rim vertices are shared; back interior vertices
   // get new 3D ids after the front's.
   const int32_t n = static_cast<int32_t>(pm.vertices.size());
-  Patch front = Patch::from_triangles(model.pattern.next_patch_id, "front", pm.vertices, pm.triangles,
+  front_id_ = model.pattern.next_patch_id++;
+  back_id_ = model.pattern.next_patch_id++;
+  Patch front = Patch::from_triangles(front_id_, "front", pm.vertices, pm.triangles,
                                       [&] { std::vector<int32_t> v(n); std::iota(v.begin(), v.end(), 0); return v; }());
   const auto loops = front.boundary_loops();
-  if (loops.size() != 1) throw NumericalError("the silhouette's mesh has " + std::to_string(loops.size()) + " outlines");
+  if (loops.size() != 1)
+    throw InputError("the stroke's region falls apart into " + std::to_string(loops.size()) +
+                     " outlines at this edge length; draw it wider or set a smaller edge_length");
   rim_ = loops[0];
   const std::vector<uint8_t> on_rim = front.boundary_flags();
 
@@ -157,10 +163,7 @@ void CreateOperation::construct(Model& model) {
   }
   std::vector<std::array<int32_t, 3>> back_tris;
   for (const auto& t : pm.triangles) back_tris.push_back({t[0], t[2], t[1]});
-  front_id_ = model.pattern.next_patch_id++;
-  back_id_ = model.pattern.next_patch_id++;
   Patch back = Patch::from_triangles(back_id_, "back", back_uv, back_tris, back_v3);
-  front.id = front_id_;
 
   // Two seams along the rim, split at its highest and lowest points, so each is an open run.
   size_t top = 0, bottom = 0;
@@ -212,7 +215,7 @@ void CreateOperation::construct(Model& model) {
     for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
     rim_spacing_ = arc_length_fractions(outline);
   }  // the same topology serves the mirrored back patch
-  target_ = std::make_unique<PolygonDistance>(smoothed_at(h));
+  target_ = std::make_unique<PolygonDistance>(std::move(smoothed));
   iteration_ = 0;
   best_mean_ = INFINITY;
   since_best_ = 0;
@@ -346,11 +349,12 @@ FitStatus CreateOperation::fit(Model& model) {
       for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
       relaxer_->relax(uv0, uv);
       for (const auto& t : tris) {
-        // A triangle may not fold, nor shrink below min_area_ratio of its meshed area (one already there
-        // may not shrink by more than 5% more), so rest lengths never degenerate.
+        // A triangle may not fold, nor shrink below min_area_ratio of its meshed area; one just above it
+        // may still lose 1% per step (else a tiny move next to it blocks every step), so over the 20
+        // iterations a triangle keeps at least about 0.82 x min_area_ratio: rest lengths never degenerate.
         const double a = triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]);
         const double floor = std::min(params_.min_area_ratio * tri_area0_[&t - tris.data()],
-                                      0.95 * triangle_area(uv0[t[0]], uv0[t[1]], uv0[t[2]]));
+                                      0.99 * triangle_area(uv0[t[0]], uv0[t[1]], uv0[t[2]]));
         if (a > 0 && a >= floor) continue;
         ok = false;
         const Eigen::Vector2d c = (uv0[t[0]] + uv0[t[1]] + uv0[t[2]]) / 3.0;

@@ -19,8 +19,8 @@ struct CreateParams {
   double tolerance_max = 0.012;    // ... and the largest gap below this fraction
   double realizable_max = 0.02;    // gaps above this fraction of the size are reported as not realizable
   int gap_smoothing_passes = 2;    // (1/4, 1/2, 1/4) passes over the gaps along the outline per step
-  int stall_iterations = 4;
-  double min_area_ratio = 0.2;     // a fit step may not shrink a pattern triangle below this x its meshed area        // give up when the mean gap has not improved by 2% for this many steps
+  int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
+  double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
 };
 
@@ -53,8 +53,8 @@ class CreateOperation final : public Operation {
   double size_ = 0.0;     // the silhouette's bounding-box diagonal
   std::unique_ptr<PolygonDistance> target_;
   std::vector<int32_t> rim_;  // front patch outline (CCW), = back patch vertex ids, = 3D ids
-  std::vector<double> rim_spacing_;
-  std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order  // arc-length fraction of each outline vertex when meshed
+  std::vector<double> rim_spacing_;  // arc-length fraction of each outline vertex when meshed
+  std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order
   std::optional<LaplacianRelaxer> relaxer_;
   int32_t front_id_ = 0, back_id_ = 1;
   int iteration_ = 0;

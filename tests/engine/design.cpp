@@ -44,6 +44,8 @@ TEST_CASE("malformed designs are refused with where and what") {
   CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"op\": \"create\", \"stroke\": [[0, NaN]]}]}").find("malformed JSON") !=
         std::string::npos);
   CHECK(error_of("[1, 2]") == "the design is not a JSON object");
+  // A number too large for a double is a JSON error too, not a crash or an internal error.
+  CHECK(error_of("{\"plushie\": 1, \"edge_length\": 1e400, \"ops\": []}").find("malformed JSON") != std::string::npos);
   CHECK(error_of("{\"ops\": []}").find("$.plushie: missing") == 0);
   CHECK(error_of("{\"plushie\": 2, \"ops\": []}").find("unsupported format version 2") != std::string::npos);
   CHECK(error_of("{\"plushie\": 1, \"ops\": [], \"colour\": 3}") ==

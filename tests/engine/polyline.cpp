@@ -8,14 +8,12 @@
 
 using plushie::Polyline2;
 
-TEST_CASE("signed area, perimeter and centroid") {
+TEST_CASE("signed area and perimeter") {
   const Polyline2 sq{{0, 0}, {2, 0}, {2, 2}, {0, 2}};
   CHECK(plushie::signed_area(sq) == doctest::Approx(4.0));
   Polyline2 cw(sq.rbegin(), sq.rend());
   CHECK(plushie::signed_area(cw) == doctest::Approx(-4.0));
   CHECK(plushie::perimeter(sq) == doctest::Approx(8.0));
-  CHECK(plushie::polygon_centroid(sq).x() == doctest::Approx(1.0));
-  CHECK(plushie::polygon_centroid(sq).y() == doctest::Approx(1.0));
 }
 
 TEST_CASE("simple polygons and crossings") {
