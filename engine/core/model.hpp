@@ -7,6 +7,7 @@
 //                                    ^                                          |
 //                                    +---- op.fit (reshape 2D) <-- simulate ----+
 //                                          update_rest_lengths()
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,19 @@ class Model {
   SimMesh mesh;
   // The document's target cloth edge length (cm); 0 until the first operation chooses one.
   double edge_length = 0.0;
+  // World position (cm) of the mesh's own origin: mesh positions are floats relative to it, so they keep
+  // their precision wherever the user drew the model (a 1 mm toy 50 m from the world origin).
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+
+  Eigen::Vector3d world(int32_t v) const {
+    return origin + Eigen::Vector3d(mesh.x[v], mesh.y[v], mesh.z[v]);
+  }
+  void set_world(int32_t v, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d local = p - origin;
+    mesh.x[v] = static_cast<float>(local.x());
+    mesh.y[v] = static_cast<float>(local.y());
+    mesh.z[v] = static_cast<float>(local.z());
+  }
 
   // Rebuilds the 3D topology from the pattern. mesh.x/y/z must already hold one position per 3D vertex
   // (pattern.num_vertices3d()); rest lengths are taken from the pattern.

@@ -29,9 +29,11 @@ double rounded(double v, double per_unit = 1e6) { return std::round(v * per_unit
 std::string model_obj(const Model& model) {
   std::ostringstream out;
   out << "# plushie simulated model, cm\n";
-  const SimMesh& m = model.mesh;
-  out.precision(7);
-  for (int32_t v = 0; v < m.num_vertices(); ++v) out << "v " << m.x[v] << ' ' << m.y[v] << ' ' << m.z[v] << '\n';
+  out.precision(9);
+  for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d w = model.world(v);
+    out << "v " << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
+  }
   for (const auto& p : model.pattern.patches) {
     out << "g patch-" << p.id << '\n';
     for (const auto& t : p.triangles())

@@ -191,18 +191,25 @@ void CreateOperation::construct(Model& model) {
   model.pattern.patches.push_back(std::move(front));
   model.pattern.patches.push_back(std::move(back));
 
-  // The flat two-sided mesh in the plane through the origin facing the viewer.
+  // The flat two-sided mesh in the plane through the world origin facing the viewer; the mesh's own
+  // origin is the stroke's centre, so its float positions stay precise however far away it was drawn.
   SimMesh& m = model.mesh;
   m.x.assign(next3d, 0.f);
   m.y.assign(next3d, 0.f);
   m.z.assign(next3d, 0.f);
+  {
+    Eigen::Vector2d lo = silhouette_[0], hi = silhouette_[0];
+    for (const auto& p : silhouette_) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Eigen::Vector2d c = 0.5 * (lo + hi);
+    model.origin = view_.to_world(c.x(), c.y(), 0.0);
+  }
   for (int32_t i = 0; i < n; ++i) {
     const Eigen::Vector3d w = view_.to_world(pm.vertices[i].x(), pm.vertices[i].y(), 0.0);
-    for (int32_t v : {i, back_v3[i]}) {
-      m.x[v] = static_cast<float>(w.x());
-      m.y[v] = static_cast<float>(w.y());
-      m.z[v] = static_cast<float>(w.z());
-    }
+    model.set_world(i, w);
+    model.set_world(back_v3[i], w);
   }
   model.compile();
 
@@ -236,7 +243,7 @@ FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
   return st;
 }
 
-void CreateOperation::align_rigidly(SimMesh& m, Polyline2& rim2d) const {
+void CreateOperation::align_rigidly(Model& model, Polyline2& rim2d) const {
   const size_t n = rim2d.size();
   Eigen::Vector2d pc(0, 0), qc(0, 0);
   Polyline2 q(n);
@@ -257,13 +264,10 @@ void CreateOperation::align_rigidly(SimMesh& m, Polyline2& rim2d) const {
   Eigen::Matrix2d rot;
   rot << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
   for (auto& p : rim2d) p = rot * (p - pc) + qc;
-  for (int32_t v = 0; v < m.num_vertices(); ++v) {
-    Eigen::Vector3d w = view_.to_view(Eigen::Vector3d(m.x[v], m.y[v], m.z[v]));
+  for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d w = view_.to_view(model.world(v));
     const Eigen::Vector2d xy = rot * (w.head<2>() - pc) + qc;
-    w = view_.to_world(xy.x(), xy.y(), w.z());
-    m.x[v] = static_cast<float>(w.x());
-    m.y[v] = static_cast<float>(w.y());
-    m.z[v] = static_cast<float>(w.z());
+    model.set_world(v, view_.to_world(xy.x(), xy.y(), w.z()));
   }
 }
 
@@ -271,17 +275,15 @@ FitStatus CreateOperation::fit(Model& model) {
   ++iteration_;
   Patch& front = model.pattern.patch(front_id_);
   Patch& back = model.pattern.patch(back_id_);
-  SimMesh& m = model.mesh;
-
   // The simulation leaves the model free to move as a rigid body (and changing the pattern nudges it);
   // align the rim with the stroke by one closest-point rigid fit in the view plane (an ICP step) before
   // comparing shapes.
   Polyline2 rim2d(rim_.size());
   for (size_t k = 0; k < rim_.size(); ++k) {
     const int32_t v = rim_[k];
-    rim2d[k] = view_.to_view(Eigen::Vector3d(m.x[v], m.y[v], m.z[v])).head<2>();
+    rim2d[k] = view_.to_view(model.world(v)).head<2>();
   }
-  align_rigidly(m, rim2d);
+  align_rigidly(model, rim2d);
 
   // Gap between each simulated rim vertex (seen in the view) and the stroke: > 0 inside (grow).
   std::vector<double> gap(rim_.size());

@@ -42,7 +42,7 @@ class CreateOperation final : public Operation {
 
  private:
   // Moves the mesh rigidly in the view plane so that the rim (rim2d, updated too) best matches the stroke.
-  void align_rigidly(SimMesh& mesh, Polyline2& rim2d) const;
+  void align_rigidly(Model& model, Polyline2& rim2d) const;
   // Ends the fit: converged when why is empty (within tolerance) or the gap is small enough to call the
   // shape realized; otherwise the note says where the stroke could not be reached.
   FitStatus finish(FitStatus st, const std::string& why) const;

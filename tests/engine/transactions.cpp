@@ -119,6 +119,17 @@ TEST_CASE("a simulation that goes non-finite is rolled back with an error that s
   CHECK(snapshot(doc) == before);
 }
 
+TEST_CASE("a tiny model drawn far from the world origin keeps its precision") {
+  // 1 mm across, 50 m away: world floats would have 4 um spacing there, a sixtieth of an edge.
+  Model m;
+  ops::CreateOperation op(test::circle(0.05, 50, {5000.0, -3000.0}), View{});
+  const OpReport rep = run_operation(m, op, {});
+  CHECK(rep.converged);
+  CHECK(rep.error_mean < 0.01 * 0.1);
+  CHECK(m.mesh.max_stretch() <= 0.031);
+  CHECK(m.world(0).x() == doctest::Approx(5000.0).epsilon(1e-4));
+}
+
 TEST_CASE("microscopic and enormous models stay finite and valid") {
   for (double r : {0.05, 500.0}) {  // 1 mm and 10 m across
     CAPTURE(r);

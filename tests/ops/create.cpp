@@ -127,12 +127,13 @@ TEST_CASE("create honours the view it was drawn in") {
   CHECK(o.report.converged);
   // Seen from the side (camera looking along -x), the model's depth axis is world x: the pillow is thin
   // in x and spans the stroke in world z and y.
-  float xmin = 1e9f, xmax = -1e9f, zmin = 1e9f, zmax = -1e9f;
+  double xmin = 1e9, xmax = -1e9, zmin = 1e9, zmax = -1e9;
   for (int v = 0; v < o.model.mesh.num_vertices(); ++v) {
-    xmin = std::min(xmin, o.model.mesh.x[v]);
-    xmax = std::max(xmax, o.model.mesh.x[v]);
-    zmin = std::min(zmin, o.model.mesh.z[v]);
-    zmax = std::max(zmax, o.model.mesh.z[v]);
+    const Eigen::Vector3d w = o.model.world(v);
+    xmin = std::min(xmin, w.x());
+    xmax = std::max(xmax, w.x());
+    zmin = std::min(zmin, w.z());
+    zmax = std::max(zmax, w.z());
   }
   CHECK(zmax - zmin == doctest::Approx(8.0).epsilon(0.05));
   CHECK(xmax - xmin < 0.8 * (zmax - zmin));
