@@ -224,6 +224,8 @@ void CreateOperation::construct(Model& model) {
   }  // the same topology serves the mirrored back patch
   target_ = std::make_unique<PolygonDistance>(std::move(smoothed));
   iteration_ = 0;
+  align_rot_.setIdentity();
+  align_shift_.setZero();
   best_mean_ = INFINITY;
   since_best_ = 0;
 }
@@ -243,47 +245,64 @@ FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
   return st;
 }
 
-void CreateOperation::align_rigidly(Model& model, Polyline2& rim2d) const {
+void CreateOperation::align_rigidly(Polyline2& rim2d) {
+  // A few closest-point rigid steps (ICP), starting from the last fit's transform.
   const size_t n = rim2d.size();
-  Eigen::Vector2d pc(0, 0), qc(0, 0);
-  Polyline2 q(n);
-  for (size_t k = 0; k < n; ++k) {
-    q[k] = target_->closest_point(rim2d[k]);
-    pc += rim2d[k];
-    qc += q[k];
+  const Polyline2 raw = rim2d;
+  for (int step = 0; step < 3; ++step) {
+    Polyline2 p(n), q(n);
+    Eigen::Vector2d pc(0, 0), qc(0, 0);
+    for (size_t k = 0; k < n; ++k) {
+      p[k] = align_rot_ * raw[k] + align_shift_;
+      q[k] = target_->closest_point(p[k]);
+      pc += p[k];
+      qc += q[k];
+    }
+    pc /= static_cast<double>(n);
+    qc /= static_cast<double>(n);
+    double sdot = 0.0, scross = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::Vector2d a = p[k] - pc, b = q[k] - qc;
+      sdot += a.dot(b);
+      scross += a.x() * b.y() - a.y() * b.x();
+    }
+    const double angle = std::atan2(scross, sdot);
+    Eigen::Matrix2d rot;
+    rot << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    // p' = rot (p - pc) + qc, composed onto the current transform.
+    align_rot_ = rot * align_rot_;
+    align_shift_ = rot * (align_shift_ - pc) + qc;
   }
-  pc /= static_cast<double>(n);
-  qc /= static_cast<double>(n);
-  double sdot = 0.0, scross = 0.0;
-  for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d a = rim2d[k] - pc, b = q[k] - qc;
-    sdot += a.dot(b);
-    scross += a.x() * b.y() - a.y() * b.x();
-  }
-  const double angle = std::atan2(scross, sdot);
-  Eigen::Matrix2d rot;
-  rot << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
-  for (auto& p : rim2d) p = rot * (p - pc) + qc;
+  for (size_t k = 0; k < n; ++k) rim2d[k] = align_rot_ * raw[k] + align_shift_;
+}
+
+void CreateOperation::apply_alignment(Model& model) const {
   for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) {
     const Eigen::Vector3d w = view_.to_view(model.world(v));
-    const Eigen::Vector2d xy = rot * (w.head<2>() - pc) + qc;
+    const Eigen::Vector2d xy = align_rot_ * w.head<2>() + align_shift_;
     model.set_world(v, view_.to_world(xy.x(), xy.y(), w.z()));
   }
 }
 
 FitStatus CreateOperation::fit(Model& model) {
+  FitStatus st = fit_step(model);
+  // The mesh itself is moved only once, at the end, so the solver's warm start stays in its own frame.
+  if (st.done) apply_alignment(model);
+  return st;
+}
+
+FitStatus CreateOperation::fit_step(Model& model) {
   ++iteration_;
   Patch& front = model.pattern.patch(front_id_);
   Patch& back = model.pattern.patch(back_id_);
   // The simulation leaves the model free to move as a rigid body (and changing the pattern nudges it);
-  // align the rim with the stroke by one closest-point rigid fit in the view plane (an ICP step) before
-  // comparing shapes.
+  // compare shapes after a rigid fit of the rim to the stroke in the view plane.
   Polyline2 rim2d(rim_.size());
   for (size_t k = 0; k < rim_.size(); ++k) {
     const int32_t v = rim_[k];
     rim2d[k] = view_.to_view(model.world(v)).head<2>();
   }
-  align_rigidly(model, rim2d);
+  align_rigidly(rim2d);
 
   // Gap between each simulated rim vertex (seen in the view) and the stroke: > 0 inside (grow).
   std::vector<double> gap(rim_.size());

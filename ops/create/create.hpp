@@ -41,8 +41,11 @@ class CreateOperation final : public Operation {
   const Polyline2& silhouette() const { return silhouette_; }
 
  private:
-  // Moves the mesh rigidly in the view plane so that the rim (rim2d, updated too) best matches the stroke.
-  void align_rigidly(Model& model, Polyline2& rim2d) const;
+  // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
+  void align_rigidly(Polyline2& rim2d);
+  // Moves the mesh by that transform (once, when the fit is done).
+  void apply_alignment(Model& model) const;
+  FitStatus fit_step(Model& model);
   // Ends the fit: converged when why is empty (within tolerance) or the gap is small enough to call the
   // shape realized; otherwise the note says where the stroke could not be reached.
   FitStatus finish(FitStatus st, const std::string& why) const;
@@ -60,7 +63,9 @@ class CreateOperation final : public Operation {
   int iteration_ = 0;
   double best_mean_ = INFINITY;
   int since_best_ = 0;
-  Eigen::Vector2d worst_point_{0, 0};  // view-plane position of the largest gap in the last fit
+  Eigen::Vector2d worst_point_{0, 0};
+  Eigen::Matrix2d align_rot_ = Eigen::Matrix2d::Identity();  // view plane: p -> align_rot_ p + align_shift_
+  Eigen::Vector2d align_shift_ = Eigen::Vector2d::Zero();  // view-plane position of the largest gap in the last fit
 };
 
 void register_create(OperationRegistry& registry);
