@@ -80,6 +80,12 @@ double signed_area(const Polyline2& closed) {
   return 0.5 * a;
 }
 
+Eigen::AlignedBox2d bounding_box(const Polyline2& pts) {
+  Eigen::AlignedBox2d box;
+  for (const auto& p : pts) box.extend(p);
+  return box;
+}
+
 double perimeter(const Polyline2& closed) {
   double l = 0.0;
   for (size_t i = 0; i < closed.size(); ++i) l += (closed[(i + 1) % closed.size()] - closed[i]).norm();

@@ -2,6 +2,7 @@
 // 2D polyline and polygon helpers used by strokes and patch outlines. Closed polylines are stored without
 // repeating the first point.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 namespace plushie {
@@ -11,6 +12,7 @@ using Polyline2 = std::vector<Eigen::Vector2d>;
 double triangle_area(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
 double signed_area(const Polyline2& closed);  // > 0 when counter-clockwise
 double perimeter(const Polyline2& closed);
+Eigen::AlignedBox2d bounding_box(const Polyline2& pts);
 double open_length(const Polyline2& open);
 // True when no two non-adjacent edges of the closed polygon touch (and it has >= 3 points).
 bool is_simple_polygon(const Polyline2& closed);

@@ -36,12 +36,7 @@ Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
   if (raw.size() < 3) throw InputError("the stroke has fewer than three points");
-  Eigen::Vector2d lo = raw[0], hi = raw[0];
-  for (const auto& p : raw) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double size = (hi - lo).norm();
+  const double size = bounding_box(raw).diagonal().norm();
   if (!(size > 1e-2)) throw InputError("the stroke is too small (under 0.1 mm across) to enclose a shape");
   Polyline2 pts = remove_duplicates(raw, 1e-9 * size, false);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
@@ -84,12 +79,7 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
 
 CreateOperation::CreateOperation(Polyline2 stroke, View view, CreateParams params)
     : silhouette_(prepare_silhouette(stroke)), view_(view), params_(params) {
-  Eigen::Vector2d lo = silhouette_[0], hi = silhouette_[0];
-  for (const auto& p : silhouette_) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  size_ = (hi - lo).norm();
+  size_ = bounding_box(silhouette_).diagonal().norm();
 }
 
 std::unique_ptr<Operation> CreateOperation::from_input(const OpInput& in) {
@@ -198,12 +188,7 @@ void CreateOperation::construct(Model& model) {
   m.y.assign(next3d, 0.f);
   m.z.assign(next3d, 0.f);
   {
-    Eigen::Vector2d lo = silhouette_[0], hi = silhouette_[0];
-    for (const auto& p : silhouette_) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    const Eigen::Vector2d c = 0.5 * (lo + hi);
+    const Eigen::Vector2d c = bounding_box(silhouette_).center();
     model.origin = view_.to_world(c.x(), c.y(), 0.0);
   }
   for (int32_t i = 0; i < n; ++i) {
