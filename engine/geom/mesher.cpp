@@ -10,6 +10,7 @@
 
 #include <map>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 namespace plushie {
@@ -23,7 +24,7 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predi
 using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
 }  // namespace
 
-PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge) {
+PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge, size_t max_vertices) {
   if (outline.size() < 3) throw std::invalid_argument("mesh_polygon: fewer than three points");
   CDT cdt;
   std::vector<CDT::Vertex_handle> ring;
@@ -34,7 +35,15 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
     if (a != b) cdt.insert_constraint(a, b);
   }
   // 0.125 bounds the shape (the smallest angle is about 20.7 degrees); max_edge bounds the edge length.
-  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, max_edge));
+  // Refined step by step so that a region needing far more vertices than its area suggests (a sliver)
+  // is refused instead of meshed for minutes.
+  CGAL::Delaunay_mesher_2<CDT, Criteria> mesher(cdt, Criteria(0.125, max_edge));
+  mesher.init();
+  for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
+    mesher.step_by_step_refine_mesh();
+    if (steps % 256 == 0 && cdt.number_of_vertices() > max_vertices)
+      throw std::length_error("mesh_polygon: more than " + std::to_string(max_vertices) + " vertices");
+  }
 
   PlanarMesh out;
   std::unordered_map<CDT::Vertex_handle, int32_t> index;

@@ -3,6 +3,7 @@
 // unit that includes CGAL, so the heavy headers cost the build once.
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -18,7 +19,9 @@ struct PlanarMesh {
 // The polygon's points are kept; the mesher may add points on its edges.
 // No interior edge joins two outline vertices (such chords are split at their midpoints), so that two
 // copies of the mesh sewn along the outline make a manifold surface.
-PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge);
+// Throws std::length_error when the mesh would need more than `max_vertices` vertices.
+PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge,
+                        size_t max_vertices = SIZE_MAX);
 
 // Splits every interior edge whose two ends lie on the outline (`on_outline`, resized with the mesh).
 void split_outline_chords(PlanarMesh& mesh, std::vector<uint8_t>& on_outline);

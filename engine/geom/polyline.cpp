@@ -291,6 +291,23 @@ double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed) {
   return best;
 }
 
+std::pair<double, int> narrowest_part(const Polyline2& closed, double skip) {
+  const int n = static_cast<int>(closed.size());
+  std::vector<double> at(n + 1, 0.0);  // arc length at each vertex, at[n] = perimeter
+  for (int i = 0; i < n; ++i) at[i + 1] = at[i] + (closed[(i + 1) % n] - closed[i]).norm();
+  const double total = at[n];
+  std::pair<double, int> best{INFINITY, -1};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      // Arc distance from vertex i to the nearer end of edge j, the short way round.
+      auto along = [&](double s) { const double d = std::abs(s - at[i]); return std::min(d, total - d); };
+      if (std::min(along(at[j]), along(at[j + 1])) <= skip) continue;
+      const double d = point_segment_distance(closed[i], closed[j], closed[(j + 1) % n]);
+      if (d < best.first) best = {d, i};
+    }
+  return best;
+}
+
 Polyline2 smooth_closed(const Polyline2& closed, double weight) {
   const size_t n = closed.size();
   Polyline2 out(n);

@@ -43,6 +43,10 @@ Polyline2 redistribute_closed(const Polyline2& closed, const std::vector<double>
 bool point_in_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
 // Closest distance from p to the closed polygon's edges.
 double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
+// The narrowest place of a closed polygon: the smallest distance from a vertex to an edge that lies more
+// than `skip` away from it along the outline (nearer edges are the same side of the shape, not the
+// opposite one). Returns the distance and the vertex; {inf, -1} when no edge is that far along.
+std::pair<double, int> narrowest_part(const Polyline2& closed, double skip);
 // One pass of (1/4, 1/2, 1/4) smoothing of a closed polyline, blended by `weight` in [0, 1].
 Polyline2 smooth_closed(const Polyline2& closed, double weight);
 

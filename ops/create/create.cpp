@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/core/error.hpp"
 #include "engine/geom/mesher.hpp"
@@ -32,6 +33,22 @@ Eigen::Vector2d outward_normal(const std::vector<Eigen::Vector2d>& loop, size_t 
 
 Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
 
+Polyline2 remove_stray_samples(Polyline2 pts) {
+  for (bool changed = true; changed && pts.size() > 3;) {
+    changed = false;
+    const double spacing = median_spacing(pts);
+    for (size_t i = 1; i + 1 < pts.size(); ++i) {
+      const double out = (pts[i] - pts[i - 1]).norm(), back = (pts[i + 1] - pts[i]).norm();
+      if (std::min(out, back) > 10.0 * spacing && (pts[i + 1] - pts[i - 1]).norm() < 0.25 * std::min(out, back)) {
+        pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(i));
+        changed = true;
+        break;
+      }
+    }
+  }
+  return pts;
+}
+
 }  // namespace
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
@@ -39,6 +56,11 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
   const double size = bounding_box(raw).diagonal().norm();
   if (!(size > 1e-2)) throw InputError("the stroke is too small (under 0.1 mm across) to enclose a shape");
   Polyline2 pts = remove_duplicates(raw, 1e-9 * size, false);
+  if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
+
+  // A tablet may drop a stray sample far off the line: a spike out and straight back. Such a sample is
+  // much farther from both neighbours than the stroke's spacing while they sit close together.
+  pts = remove_stray_samples(pts);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
 
   // A wobbling pen draws small loops: cut out those shorter than 2% of the stroke.
@@ -116,7 +138,22 @@ void CreateOperation::construct(Model& model) {
     if (!is_simple_polygon(outline))
       throw InputError("the stroke has parts narrower than the edge length " + std::to_string(edge) +
                        " cm; draw it wider or set a smaller edge_length");
-    return mesh_polygon(outline, edge);
+    // A part much narrower than an edge makes the mesher refine down to its width (vertex counts
+    // explode) and cannot be sewn at this resolution anyway.
+    const auto [width, where] = narrowest_part(outline, 2.0 * edge);
+    if (width < 0.25 * edge) {
+      const Eigen::Vector2d at = outline[static_cast<size_t>(where)];
+      throw InputError("the stroke has a part only " + std::to_string(width) + " cm wide near (" +
+                       std::to_string(at.x()) + ", " + std::to_string(at.y()) + "), under a quarter of the edge length " +
+                       std::to_string(edge) + " cm; draw it wider or set a smaller edge_length");
+    }
+    const auto budget = static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate(edge) + 4.0 * outline.size() + 1000));
+    try {
+      return mesh_polygon(outline, edge, budget);
+    } catch (const std::length_error&) {
+      throw InputError("meshing the stroke at edge length " + std::to_string(edge) + " cm needs more than " +
+                       std::to_string(budget) + " vertices (it has very narrow parts); draw it wider or set a smaller edge_length");
+    }
   };
   PlanarMesh pm = mesh_at(h);
   if (model.edge_length <= 0) {

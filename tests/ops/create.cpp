@@ -31,15 +31,6 @@ Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}
   return o;
 }
 
-double bbox_diagonal(const Polyline2& p) {
-  Eigen::Vector2d lo = p[0], hi = p[0];
-  for (const auto& q : p) {
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  return (hi - lo).norm();
-}
-
 // Everything interface.md requires of every output.
 void check_pattern_invariants(const Model& m) {
   CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
@@ -96,6 +87,30 @@ TEST_CASE("strokes that are not a silhouette are refused") {
   CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {0, 0}, {0, 0}, {0, 0}}), doctest::Contains("too small"), InputError);
   CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {5, 0}, {10, 0.001}, {5, 0.0005}}), doctest::Contains("no area"),
                        InputError);
+}
+
+TEST_CASE("a stray sample far off the line (a tablet glitch) is dropped, a sharp corner is kept") {
+  Polyline2 stroke = test::circle(5.0, 120);
+  stroke[40] = 30.0 * stroke[40];  // one sample 150 cm out, its neighbours on the circle
+  const Polyline2 clean = prepare_silhouette(stroke);
+  CHECK(bounding_box(clean).diagonal().norm() < 15.0);
+  CHECK(clean.size() == 119);
+  // A polygon given by its corners keeps them all, however sharp.
+  const Polyline2 thin_triangle{{0, 0}, {10, 0}, {5, 0.5}};
+  CHECK(prepare_silhouette(thin_triangle).size() == 3);
+}
+
+TEST_CASE("a part much narrower than an edge is refused with where it is, not meshed for minutes") {
+  // A 10 cm square with a drawn spike 0.02 cm wide and 8 cm long on its right side.
+  Polyline2 stroke;
+  for (int i = 0; i <= 20; ++i) stroke.emplace_back(0.5 * i, 0.0);
+  for (int i = 1; i <= 9; ++i) stroke.emplace_back(10.0, 0.5 * i);
+  for (int i = 0; i <= 16; ++i) stroke.emplace_back(10.0 + 0.5 * i, 4.99);
+  for (int i = 16; i >= 0; --i) stroke.emplace_back(10.0 + 0.5 * i, 5.01);
+  for (int i = 11; i <= 19; ++i) stroke.emplace_back(10.0, 0.5 * i);
+  for (int i = 20; i >= 0; --i) stroke.emplace_back(0.5 * i, 10.0);
+  for (int i = 19; i >= 1; --i) stroke.emplace_back(0.0, 0.5 * i);
+  CHECK_THROWS_WITH_AS(create(stroke, 0.5), doctest::Contains("draw it wider"), InputError);
 }
 
 TEST_CASE("create on a circle fits the silhouette within 1% of its size") {
@@ -161,8 +176,8 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
     // Where the shape is realizable the rim lies on the stroke: the mean gap is well under 1% of the size.
     const Polyline2 stroke = prepare_silhouette(params::read_stroke(
         load_design_file(test::source_path(name)).ops[0], "stroke", "$"));
-    CHECK(rep.error_mean < 0.01 * bbox_diagonal(stroke));
-    CHECK(rep.error_max < 0.03 * bbox_diagonal(stroke));
+    CHECK(rep.error_mean < 0.01 * bounding_box(stroke).diagonal().norm());
+    CHECK(rep.error_max < 0.03 * bounding_box(stroke).diagonal().norm());
     check_pattern_invariants(r.model);
   }
 }
