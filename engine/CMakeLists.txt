@@ -25,3 +25,18 @@ target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
 add_library(plushie_mesher geom/mesher.cpp)
 target_include_directories(plushie_mesher PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
+
+# The printable pattern: cairo (PDF, SVG, PNG) and Clipper (seam allowance), each in one translation unit.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
+add_library(plushie_print
+  print/options.cpp
+  print/sewing.cpp
+  print/pieces.cpp
+  print/allowance.cpp
+  print/layout.cpp
+  print/render.cpp
+)
+target_include_directories(plushie_print PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_print PUBLIC plushie_engine PRIVATE PkgConfig::CAIRO PkgConfig::POLYCLIPPING)

@@ -24,6 +24,9 @@ class Patch {
  public:
   int32_t id = 0;
   std::string name;
+  // The toy part this piece belongs to ("body", "ear-1", ...): seams within a part close it, seams
+  // between parts attach them (the sewing order, engine/print).
+  std::string part = "body";
 
   Patch();
   // Builds a patch from flat arrays: uv #N, triangles #T (CCW), vertex3d #N.

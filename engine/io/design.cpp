@@ -21,13 +21,14 @@ Design parse_design(std::string_view text) {
     throw InputError("malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   }
   if (!j.is_object()) throw InputError("the design is not a JSON object");
-  params::check_fields(j, {"plushie", "edge_length", "ops"}, "$");
+  params::check_fields(j, {"plushie", "edge_length", "ops", "print"}, "$");
   auto ver = j.find("plushie");
   if (ver == j.end()) throw InputError("$.plushie: missing (the format version, 1)");
   if (!ver->is_number_integer() || ver->get<int64_t>() != 1)
     throw InputError("$.plushie: unsupported format version " + ver->dump() + " (this program reads 1)");
   Design d;
   d.edge_length = params::read_number(j, "edge_length", "$", params::kMinEdgeLength, params::kMaxEdgeLength, 0.0);
+  if (auto pr = j.find("print"); pr != j.end()) d.print = *pr;
   auto ops = j.find("ops");
   if (ops == j.end()) throw InputError("$.ops: missing (a list of operations)");
   if (!ops->is_array()) throw InputError("$.ops: not a list");

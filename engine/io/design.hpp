@@ -1,5 +1,6 @@
 #pragma once
-// The design file (shared/interface.md, the outside contract): {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ]}.
+// The design file (shared/interface.md, the outside contract):
+//   {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ], "print": {...} (optional)}.
 // parse_design checks the envelope; each op's own fields are checked by its plugin when it is built.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -15,6 +16,7 @@ namespace plushie {
 struct Design {
   double edge_length = 0.0;  // 0: chosen by the first op
   std::vector<nlohmann::json> ops;
+  nlohmann::json print;  // the printable pattern's options (engine/print reads them); null when absent
 };
 
 // Throws InputError with a JSON path (or the parser's line and column) for anything malformed.

@@ -14,13 +14,6 @@ namespace plushie {
 
 namespace {
 
-std::string num(double v, int digits = 6) {
-  std::ostringstream s;
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 // Rounds for JSON so that outputs stay readable and stable.
 double rounded(double v, double per_unit = 1e6) { return std::round(v * per_unit) / per_unit; }
 
@@ -72,84 +65,6 @@ std::string pattern_json(const Model& model) {
     j["seams"].push_back(std::move(sj));
   }
   return j.dump(1);
-}
-
-std::string pattern_svg(const Model& model) {
-  // Lay the patches out left to right, 2 cm apart, at 1:1 scale (user units are cm).
-  const double margin = 2.0;
-  struct Placed {
-    const Patch* patch;
-    Eigen::Vector2d offset;
-  };
-  std::vector<Placed> placed;
-  double x = margin, height = 0.0;
-  for (const auto& p : model.pattern.patches) {
-    Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
-    for (int32_t i = 0; i < p.num_vertices(); ++i) {
-      lo = lo.cwiseMin(p.uv(i));
-      hi = hi.cwiseMax(p.uv(i));
-    }
-    if (p.num_vertices() == 0) continue;
-    // SVG's y grows downwards: flip v so the pattern reads as seen from the fabric's right side.
-    placed.push_back({&p, Eigen::Vector2d(x - lo.x(), margin + hi.y())});
-    x += (hi.x() - lo.x()) + margin;
-    height = std::max(height, hi.y() - lo.y());
-  }
-  const double width = std::max(x, 2 * margin), total_h = height + 2 * margin;
-  auto to_svg = [](const Placed& pl, const Eigen::Vector2d& uv) {
-    return Eigen::Vector2d(uv.x() + pl.offset.x(), pl.offset.y() - uv.y());
-  };
-  std::ostringstream out;
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width) << "cm\" height=\"" << num(total_h)
-      << "cm\" viewBox=\"0 0 " << num(width) << ' ' << num(total_h) << "\">\n"
-      << "<title>plushie pattern, 1:1, cm</title>\n";
-  const double font = 0.6;
-  for (const auto& pl : placed) {
-    const Patch& p = *pl.patch;
-    out << "<g id=\"patch-" << p.id << "\">\n<path fill=\"#fff8ee\" stroke=\"#000\" stroke-width=\"0.05\" "
-        << "fill-rule=\"evenodd\" d=\"";
-    Eigen::Vector2d centroid(0, 0);
-    int count = 0;
-    for (const auto& loop : p.boundary_loops()) {
-      for (size_t k = 0; k < loop.size(); ++k) {
-        const Eigen::Vector2d q = to_svg(pl, p.uv(loop[k]));
-        out << (k == 0 ? 'M' : 'L') << num(q.x()) << ' ' << num(q.y()) << ' ';
-        centroid += q;
-        ++count;
-      }
-      out << "Z ";
-    }
-    out << "\"/>\n";
-    if (count) centroid /= count;
-    out << "<text x=\"" << num(centroid.x()) << "\" y=\"" << num(centroid.y()) << "\" font-size=\"" << font
-        << "\" text-anchor=\"middle\" font-family=\"sans-serif\">" << p.name << " (" << p.id << ")</text>\n</g>\n";
-  }
-  // Seam numbers: the same number on both sides, placed just inside the patch at the side's middle.
-  for (const auto& s : model.pattern.seams) {
-    for (const auto& side : s.sides) {
-      const Placed* pl = nullptr;
-      for (const auto& c : placed)
-        if (c.patch->id == side.patch) pl = &c;
-      if (!pl || side.vertices.size() < 2) continue;
-      const Patch& p = *pl->patch;
-      const size_t mid = side.vertices.size() / 2;
-      const Eigen::Vector2d a = p.uv(side.vertices[mid - 1]), b = p.uv(side.vertices[mid]);
-      Eigen::Vector2d t = (b - a);
-      if (t.norm() > 0) t.normalize();
-      // Place the number just inside the patch (a side may run either way round the outline).
-      const auto loops = p.boundary_loops();
-      Polyline2 outline;
-      for (int32_t v : loops.at(0)) outline.push_back(p.uv(v));
-      Eigen::Vector2d inward(-t.y(), t.x());
-      if (!point_in_polygon(0.5 * (a + b) + 1.2 * font * inward, outline)) inward = -inward;
-      const Eigen::Vector2d q = to_svg(*pl, 0.5 * (a + b) + 1.2 * font * inward);
-      out << "<text class=\"seam\" x=\"" << num(q.x()) << "\" y=\"" << num(q.y()) << "\" font-size=\"" << font
-          << "\" text-anchor=\"middle\" font-family=\"sans-serif\" fill=\"#b00\">" << s.id << "</text>\n";
-    }
-  }
-  out << "</svg>\n";
-  return out.str();
 }
 
 std::string report_json(const Model& model, const std::vector<OpReport>& reports) {
@@ -211,11 +126,13 @@ void write_files_atomically(const std::filesystem::path& dir,
   }
 }
 
-void write_outputs(const std::filesystem::path& dir, const Model& model, const std::vector<OpReport>& reports) {
-  write_files_atomically(dir, {{"model.obj", model_obj(model)},
-                               {"pattern.json", pattern_json(model)},
-                               {"pattern.svg", pattern_svg(model)},
-                               {"report.json", report_json(model, reports)}});
+void write_outputs(const std::filesystem::path& dir, const Model& model, const std::vector<OpReport>& reports,
+                   std::vector<std::pair<std::string, std::string>> more) {
+  std::vector<std::pair<std::string, std::string>> files{{"model.obj", model_obj(model)},
+                                                         {"pattern.json", pattern_json(model)},
+                                                         {"report.json", report_json(model, reports)}};
+  for (auto& f : more) files.push_back(std::move(f));
+  write_files_atomically(dir, files);
 }
 
 }  // namespace plushie

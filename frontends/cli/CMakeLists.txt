@@ -5,7 +5,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 add_library(plushie_cli_lib cli.cpp ${CMAKE_CURRENT_BINARY_DIR}/demo_design.cpp)
 target_include_directories(plushie_cli_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(plushie_cli_lib PUBLIC plushie_ops)
+target_link_libraries(plushie_cli_lib PUBLIC plushie_ops plushie_print)
 target_compile_definitions(plushie_cli_lib PRIVATE PLUSHIE_VERSION="${PROJECT_VERSION}")
 
 add_executable(plushie main.cpp)

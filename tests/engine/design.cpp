@@ -49,7 +49,7 @@ TEST_CASE("malformed designs are refused with where and what") {
   CHECK(error_of("{\"ops\": []}").find("$.plushie: missing") == 0);
   CHECK(error_of("{\"plushie\": 2, \"ops\": []}").find("unsupported format version 2") != std::string::npos);
   CHECK(error_of("{\"plushie\": 1, \"ops\": [], \"colour\": 3}") ==
-        "$.colour: unknown field (expected one of: plushie, edge_length, ops)");
+        "$.colour: unknown field (expected one of: plushie, edge_length, ops, print)");
   CHECK(error_of("{\"plushie\": 1, \"ops\": {}}") == "$.ops: not a list");
   CHECK(error_of("{\"plushie\": 1, \"ops\": [3]}") == "$.ops[0]: not an object");
   CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"stroke\": []}]}") == "$.ops[0].op: missing (the operation's name)");
