@@ -13,6 +13,7 @@ add_executable(plushie_tests
   engine/pattern.cpp
   engine/design.cpp
   ops/create.cpp
+  print/print.cpp
   cli/cli.cpp
 )
 target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_mesher doctest::doctest)

@@ -211,3 +211,106 @@ TEST_CASE("demo runs the shipped bear end to end") {
   CHECK(report["ops"][0]["converged"] == true);
   CHECK(report["model"]["max_stretch"].get<double>() < 0.035);
 }
+
+namespace {
+
+// Runs a shell command; its exit status.
+int shell(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
+
+struct Ppm {
+  int width = 0, height = 0;
+  std::string pixels;  // RGB
+};
+Ppm read_ppm(const fs::path& p) {
+  std::istringstream in(test::read_file(p));
+  std::string magic;
+  int maxval = 0;
+  Ppm img;
+  in >> magic >> img.width >> img.height >> maxval;
+  in.get();
+  img.pixels.assign(std::istreambuf_iterator<char>(in), {});
+  return img;
+}
+
+}  // namespace
+
+TEST_CASE("run writes a printable PDF: every page renders, at true scale, with the 10 cm square") {
+  REQUIRE_MESSAGE(shell("command -v pdftoppm") == 0, "pdftoppm (poppler-utils, installed by tools/deps.sh) is needed");
+  test::TempDir dir;
+  const std::string design = write_design(dir, "pillow.json", circle_design(4.0, 0.5));
+  const fs::path out = dir.path / "out";
+  const CliResult r = invoke({"run", design, "--out", out.string()});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("printable pattern: 2 pieces") != std::string::npos);
+  for (const char* f : {"pattern.pdf", "pattern.svg", "pattern.png", "sewing-guide.txt", "sewing-guide.json"})
+    CHECK(fs::exists(out / f));
+  const std::string pdf = test::read_file(out / "pattern.pdf");
+  CHECK(pdf.rfind("%PDF-", 0) == 0);
+  CHECK(pdf.find("/MediaBox [ 0 0 595.275591 841.889764 ]") != std::string::npos);  // A4 in points
+
+  // Every page renders.
+  REQUIRE(shell("pdftoppm -r 10 '" + (out / "pattern.pdf").string() + "' '" + (dir.path / "low").string() + "'") == 0);
+  int pages = 0;
+  for (const auto& e : fs::directory_iterator(dir.path))
+    if (e.path().filename().string().rfind("low-", 0) == 0) ++pages;
+  CHECK(pages >= 2);  // the pieces, then the sewing guide
+
+  // At 127 dpi a centimetre is 50 pixels: the test square's fill spans 500 of them on each page.
+  for (int page = 1; page <= pages; ++page) {
+    CAPTURE(page);
+    const std::string base = (dir.path / ("p" + std::to_string(page))).string();
+    REQUIRE(shell("pdftoppm -r 127 -f " + std::to_string(page) + " -l " + std::to_string(page) + " -singlefile '" +
+                  (out / "pattern.pdf").string() + "' '" + base + "'") == 0);
+    const Ppm img = read_ppm(base + ".ppm");
+    CHECK(std::abs(img.width - 1050) <= 1);  // 21 cm
+    int x0 = img.width, x1 = -1, y0 = img.height, y1 = -1;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const auto* px = reinterpret_cast<const unsigned char*>(img.pixels.data()) + 3 * (size_t(y) * img.width + x);
+        if (std::abs(px[0] - 237) <= 2 && std::abs(px[1] - 245) <= 2 && px[2] >= 253) {
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+      }
+    CHECK(x1 - x0 + 1 == doctest::Approx(500).epsilon(0.006));
+    CHECK(y1 - y0 + 1 == doctest::Approx(500).epsilon(0.006));
+  }
+  const auto guide = nlohmann::json::parse(test::read_file(out / "sewing-guide.json"));
+  CHECK(guide["steps"].size() == 2);
+  CHECK(guide["estimated_minutes"].get<double>() > 0);
+}
+
+TEST_CASE("print writes only the printable outputs, in the paper size and units asked for") {
+  test::TempDir dir;
+  const std::string design = write_design(dir, "pillow.json", circle_design(4.0, 0.5));
+  const fs::path out = dir.path / "out";
+  const CliResult r = invoke({"print", design, "--out", out.string(), "--page", "letter", "--units", "in",
+                              "--allowance", "1.0", "--connectors"});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(fs::exists(out / "pattern.pdf"));
+  CHECK_FALSE(fs::exists(out / "model.obj"));
+  CHECK_FALSE(fs::exists(out / "report.json"));
+  CHECK(test::read_file(out / "pattern.pdf").find("/MediaBox [ 0 0 612 792 ]") != std::string::npos);
+  CHECK(test::read_file(out / "sewing-guide.txt").find(" in") != std::string::npos);
+  CHECK(r.err.find("seam allowance 0.39 in") != std::string::npos);
+
+  // Bad print options exit with 2 and leave the folder as it was.
+  const fs::path keep = dir.path / "keep";
+  fs::create_directories(keep);
+  CHECK(invoke({"print", design, "--out", keep.string(), "--allowance", "-1"}).code == 2);
+  CHECK(invoke({"print", design, "--out", keep.string(), "--page", "A3"}).code == 2);
+  const std::string bad = write_design(
+      dir, "bad.json",
+      R"({"plushie":1,"edge_length":0.5,"ops":[{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]}],"print":{"page":"A3"}})");
+  const CliResult b = invoke({"run", bad, "--out", keep.string()});
+  CHECK(b.code == 2);
+  CHECK(b.err.find("$.print.page") != std::string::npos);
+  const std::string far = write_design(
+      dir, "far.json",
+      R"({"plushie":1,"edge_length":0.5,"ops":[{"op":"create","stroke":[[0,0],[4,0],[4,4],[0,4]]}],"print":{"positions":[{"patch":0,"x":50,"y":1}]}})");
+  const CliResult f = invoke({"run", far, "--out", keep.string()});
+  CHECK(f.code == 2);
+  CHECK(f.err.find("$.print.positions[0]") != std::string::npos);
+  CHECK(fs::is_empty(keep));
+}
