@@ -87,7 +87,36 @@ class MaxRects {
   std::vector<Eigen::AlignedBox2d> free_;
 };
 
+bool segment_meets_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::AlignedBox2d& box) {
+  // Liang-Barsky: clip the segment's parameter range against each slab.
+  double t0 = 0, t1 = 1;
+  const Eigen::Vector2d d = b - a;
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(d[k]) < 1e-15) {
+      if (a[k] < box.min()[k] || a[k] > box.max()[k]) return false;
+      continue;
+    }
+    double u0 = (box.min()[k] - a[k]) / d[k], u1 = (box.max()[k] - a[k]) / d[k];
+    if (u0 > u1) std::swap(u0, u1);
+    t0 = std::max(t0, u0);
+    t1 = std::min(t1, u1);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+bool loops_meet_box(const std::vector<Polyline2>& loops, const Eigen::AlignedBox2d& box) {
+  for (const auto& loop : loops)
+    for (size_t k = 0; k < loop.size(); ++k)
+      if (segment_meets_box(loop[k], loop[(k + 1) % loop.size()], box)) return true;
+  return false;
+}
+
 }  // namespace
+
+// Defined below; the tile search needs the page mapping.
+static std::vector<Page> tile_piece(const Piece& piece, int index, int rot, bool banded, const Layout& L,
+                                    const PrintOptions& o);
 
 Eigen::AlignedBox2d placed_box(const Piece& piece, const Placement& pl) {
   const Eigen::AlignedBox2d box = turned_box(piece, pl.rotation);
@@ -106,9 +135,8 @@ Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
   const double W = L.format.width, H = L.format.height, m = o.margin;
   L.printable = {Eigen::Vector2d(m, m), Eigen::Vector2d(W - m, H - m)};
   L.content = {Eigen::Vector2d(m, m + kHeader), Eigen::Vector2d(W - m, H - m)};
-  L.tile_content = {Eigen::Vector2d(m, m + kHeader), Eigen::Vector2d(W - m, H - m - kSquareBand)};
+  L.text_area = {Eigen::Vector2d(m, m + kHeader), Eigen::Vector2d(W - m, H - m - kSquareBand)};
   L.test_square = {Eigen::Vector2d(m, H - m - kSquare), Eigen::Vector2d(m + kSquare, H - m)};
-  L.map_box = {Eigen::Vector2d(m + kSquareBand, H - m - kSquare), Eigen::Vector2d(W - m, H - m)};
 
   // Packing works on boxes grown by the gap at their right and bottom, over the content grown the same way,
   // so that neighbours keep the gap and the last piece may still touch the content's edge.
@@ -119,6 +147,7 @@ Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
   std::vector<MaxRects> free;
   auto new_page = [&] {
     L.pages.emplace_back();
+    L.pages.back().test_square = L.test_square;
     free.emplace_back(pack_area);
     free.back().occupy(square_block);
   };
@@ -194,34 +223,104 @@ Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
     if (!done) too_large.push_back(i);
   }
 
-  // Tiles: the piece's box is cut into windows of the tile content, neighbours sharing the overlap.
-  const Eigen::Vector2d tc = L.tile_content.sizes();
-  const double ov = std::min(o.tile_overlap, 0.25 * std::min(tc.x(), tc.y()));
+  // Tiles: the piece's box is cut into windows, neighbours sharing the overlap. A window fills the whole
+  // content when every tile has room for the test square (on empty paper or inside the piece); otherwise
+  // the windows stop above the test square's band at the bottom of the page.
   for (int i : too_large) {
-    int best_rot = 0, best_rows = 0, best_cols = 0;
-    for (int rot : {0, 90}) {
-      const Eigen::Vector2d s = turned_box(pieces[i], rot).sizes();
-      const int cols = s.x() <= tc.x() ? 1 : static_cast<int>(std::ceil((s.x() - ov) / (tc.x() - ov)));
-      const int rows = s.y() <= tc.y() ? 1 : static_cast<int>(std::ceil((s.y() - ov) / (tc.y() - ov)));
-      if (best_rows == 0 || rows * cols < best_rows * best_cols) {
-        best_rot = rot;
-        best_rows = rows;
-        best_cols = cols;
+    std::optional<std::vector<Page>> best;
+    for (bool banded : {false, true})
+      for (int rot : {0, 90}) {
+        std::vector<Page> tiles = tile_piece(pieces[i], i, rot, banded, L, o);
+        if (!tiles.empty() && (!best || tiles.size() < best->size())) best = std::move(tiles);
       }
-    }
-    if (L.pages.size() + best_rows * best_cols > kMaxPages)
+    if (L.pages.size() + best->size() > kMaxPages)
       throw InputError("the pattern needs more than " + std::to_string(int(kMaxPages)) + " pages");
-    for (int r = 0; r < best_rows; ++r)
-      for (int c = 0; c < best_cols; ++c) {
-        Page page;
-        Tile t{i, r, c, best_rows, best_cols, tc.x() - ov, tc.y() - ov};
-        page.tile = t;
-        const Eigen::Vector2d origin = L.tile_content.min() - Eigen::Vector2d(c * t.step_x, r * t.step_y);
-        page.items.push_back({i, best_rot, origin, false, L.tile_content});
-        L.pages.push_back(std::move(page));
-      }
+    for (auto& page : *best) L.pages.push_back(std::move(page));
   }
   return L;
+}
+
+static std::vector<Page> tile_grid(const Piece& piece, int index, int rot, bool banded, const Layout& L,
+                                   const Eigen::AlignedBox2d& window, double ov, int rows, int cols,
+                                   const Eigen::Vector2d& shift);
+
+// The tiles of one piece turned by `rot`, or nothing when some tile has no room for its test square.
+static std::vector<Page> tile_piece(const Piece& piece, int index, int rot, bool banded, const Layout& L,
+                                    const PrintOptions& o) {
+  const Eigen::AlignedBox2d window = banded ? L.text_area : L.content;
+  const Eigen::Vector2d tc = window.sizes();
+  const double ov = std::min(o.tile_overlap, 0.25 * std::min(tc.x(), tc.y()));
+  const Eigen::Vector2d s = turned_box(piece, rot).sizes();
+  const int cols = s.x() <= tc.x() ? 1 : static_cast<int>(std::ceil((s.x() - ov) / (tc.x() - ov)));
+  const int rows = s.y() <= tc.y() ? 1 : static_cast<int>(std::ceil((s.y() - ov) / (tc.y() - ov)));
+  if (static_cast<double>(rows) * cols > kMaxPages) return {};
+  // The grid covers more than the piece: try the piece at the start, the middle and the end of that slack
+  // in each direction, for the placement that leaves every tile room for its square.
+  const Eigen::Vector2d slack(cols * (tc.x() - ov) + ov - s.x(), rows * (tc.y() - ov) + ov - s.y());
+  for (double fy : {0.0, 0.5, 1.0})
+    for (double fx : {0.0, 0.5, 1.0}) {
+      if ((fx > 0 && slack.x() <= 0) || (fy > 0 && slack.y() <= 0) || (banded && (fx > 0 || fy > 0))) continue;
+      std::vector<Page> pages = tile_grid(piece, index, rot, banded, L, window, ov, rows, cols,
+                                          Eigen::Vector2d(fx * std::max(0.0, slack.x()), fy * std::max(0.0, slack.y())));
+      if (!pages.empty()) return pages;
+    }
+  return {};
+}
+
+static std::vector<Page> tile_grid(const Piece& piece, int index, int rot, bool banded, const Layout& L,
+                                   const Eigen::AlignedBox2d& window, double ov, int rows, int cols,
+                                   const Eigen::Vector2d& shift) {
+  const Eigen::Vector2d tc = window.sizes();
+  std::vector<Page> pages;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      Page page;
+      Tile t{index, r, c, rows, cols, window, tc.x() - ov, tc.y() - ov};
+      const Eigen::Vector2d origin = window.min() + shift - Eigen::Vector2d(c * t.step_x, r * t.step_y);
+      const Placement pl{index, rot, origin, false, window};
+      page.tile = t;
+      page.items.push_back(pl);
+      if (banded) {
+        page.test_square = L.test_square;
+      } else {
+        // Room for the square: away from the strips shared with neighbours (their alignment marks), and
+        // either clear of the cut line or inside the sewing line with some margin.
+        std::vector<Polyline2> cut, sewing;
+        for (const auto& loop : piece.cut) {
+          cut.emplace_back();
+          for (const auto& q : loop) cut.back().push_back(to_page(piece, pl, q));
+        }
+        for (const auto& loop : piece.sewing) {
+          sewing.emplace_back();
+          for (const auto& q : loop) sewing.back().push_back(to_page(piece, pl, q));
+        }
+        Eigen::AlignedBox2d room = window;
+        if (c > 0) room.min().x() += ov;
+        if (c + 1 < cols) room.max().x() -= ov;
+        if (r > 0) room.min().y() += ov;
+        if (r + 1 < rows) room.max().y() -= ov;
+        std::optional<Eigen::AlignedBox2d> found, inside_found;
+        const double step = 0.5;
+        for (double y = room.max().y() - kSquare; y >= room.min().y() - 1e-9 && !found; y -= step)
+          for (double x = room.min().x(); x + kSquare <= room.max().x() + 1e-9 && !found; x += step) {
+            const Eigen::AlignedBox2d sq(Eigen::Vector2d(x, y), Eigen::Vector2d(x + kSquare, y + kSquare));
+            if (loops_meet_box(cut, sq)) continue;
+            if (!point_in_polygon(sq.center(), cut[0])) {
+              found = sq;  // on empty paper
+            } else if (!inside_found) {
+              const Eigen::AlignedBox2d grown(sq.min() - Eigen::Vector2d(0.5, 0.5), sq.max() + Eigen::Vector2d(0.5, 0.5));
+              bool in_hole = false;
+              for (size_t h = 1; h < sewing.size(); ++h) in_hole = in_hole || point_in_polygon(sq.center(), sewing[h]);
+              if (!in_hole && !loops_meet_box(sewing, grown)) inside_found = sq;
+            }
+          }
+        if (!found) found = inside_found;
+        if (!found) return {};
+        page.test_square = *found;
+      }
+      pages.push_back(std::move(page));
+    }
+  return pages;
 }
 
 }  // namespace plushie::print

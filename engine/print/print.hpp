@@ -129,19 +129,22 @@ struct Placement {
 };
 struct Tile {
   int piece = 0, row = 0, col = 0, rows = 1, cols = 1;
+  Eigen::AlignedBox2d window;     // the page rectangle that shows this tile's part of the piece
   double step_x = 0, step_y = 0;  // poster distance between neighbouring tiles' origins, cm
 };
 struct Page {
   std::vector<Placement> items;
   std::optional<Tile> tile;
+  // 10 cm x 10 cm. On tiled pages the page map is drawn inside it; it lies on empty paper or wholly
+  // inside the piece's sewing line, never across a cut or sewing line.
+  Eigen::AlignedBox2d test_square;
 };
 struct Layout {
   PageFormat format;
   Eigen::AlignedBox2d printable;    // the page less its margins
-  Eigen::AlignedBox2d content;      // where pieces go on a packed page
-  Eigen::AlignedBox2d tile_content; // where a tile's window goes on a tiled page
-  Eigen::AlignedBox2d test_square;  // 10 cm x 10 cm, on every page
-  Eigen::AlignedBox2d map_box;      // the page map on tiled pages
+  Eigen::AlignedBox2d content;      // the printable area below the header: where pieces and tiles go
+  Eigen::AlignedBox2d text_area;    // the content above the test square's band (sewing guide pages)
+  Eigen::AlignedBox2d test_square;  // the test square of packed and guide pages: the bottom-left corner
   std::vector<Page> pages;
 };
 Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& options);

@@ -137,7 +137,8 @@ void arrow_head(Painter& P, const Eigen::Vector2d& tip, const Eigen::Vector2d& f
 
 // Where the piece's name goes on a tile: the inside point of the piece, within the tile's window, farthest
 // from both the outline and the window's edges. Nothing when the window shows no roomy inside part.
-std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Placement& pl) {
+std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Placement& pl,
+                                                  const Eigen::AlignedBox2d& avoid) {
   const Eigen::AlignedBox2d box = bounding_box(piece.sewing[0]);
   const Eigen::AlignedBox2d& clip = *pl.clip;
   std::optional<Eigen::Vector2d> best;
@@ -148,6 +149,7 @@ std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Plac
       const Eigen::Vector2d p = box.min() + Eigen::Vector2d(i, j).cwiseProduct(box.sizes()) / n;
       const Eigen::Vector2d q = to_page(piece, pl, p);
       if (!clip.contains(q) || !point_in_polygon(p, piece.sewing[0])) continue;
+      if (avoid.exteriorDistance(q) < 3.0) continue;
       double d = std::min({q.x() - clip.min().x(), clip.max().x() - q.x(), q.y() - clip.min().y(), clip.max().y() - q.y()});
       for (const auto& loop : piece.sewing) d = std::min(d, distance_to_polygon(p, loop));
       if (d > best_d) {
@@ -158,7 +160,10 @@ std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Plac
   return best;
 }
 
-void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const PrintOptions& o, bool labels_inside_clip) {
+// `page_square`: the page's test square, which labels keep clear of (null on the sheet).
+void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const PrintOptions& o,
+                const Eigen::AlignedBox2d* page_square) {
+  const bool labels_inside_clip = page_square != nullptr;
   cairo_t* cr = P.cr();
   cairo_save(cr);
   P.reset();
@@ -207,11 +212,13 @@ void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const Print
 
   // Labels, upright.
   auto visible = [&](const Eigen::Vector2d& uv) {
-    if (!pl.clip || !labels_inside_clip) return true;
-    return pl.clip->contains(to_page(piece, pl, uv));
+    if (!labels_inside_clip) return true;
+    const Eigen::Vector2d q = to_page(piece, pl, uv);
+    if (page_square->exteriorDistance(q) < 0.5) return false;
+    return !pl.clip || pl.clip->contains(q);
   };
   std::optional<Eigen::Vector2d> label = piece.label_at;
-  if (pl.clip && labels_inside_clip) label = label_spot_in_clip(piece, pl);
+  if (pl.clip && labels_inside_clip) label = label_spot_in_clip(piece, pl, *page_square);
   if (label) {
     const Eigen::Vector2d down_uv = [&] {
       // Upright text: the piece direction that points down the page, whatever the piece's turn.
@@ -236,7 +243,8 @@ void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const Print
   cairo_restore(cr);
 }
 
-void draw_frame(Painter& P, const PrintJob& job, int page_number, int page_count, const std::string& heading) {
+void draw_frame(Painter& P, const PrintJob& job, int page_number, int page_count, const std::string& heading,
+                const Eigen::AlignedBox2d& sq, bool map_inside) {
   const Layout& L = job.layout;
   cairo_t* cr = P.cr();
   P.reset();
@@ -245,14 +253,14 @@ void draw_frame(Painter& P, const PrintJob& job, int page_number, int page_count
   P.text(Eigen::Vector2d(L.printable.max().x(), top.y() + 0.35), 0.36,
          "page " + std::to_string(page_number) + " of " + std::to_string(page_count) + " - print at 100%, " + L.format.name,
          Anchor::End, kGuide);
-  // The test square.
-  const auto& sq = L.test_square;
+  // The test square (a tile page's map goes inside it, below its title).
   cairo_rectangle(cr, sq.min().x(), sq.min().y(), sq.sizes().x(), sq.sizes().y());
   cairo_set_source_rgb(cr, 0.93, 0.96, 1.0);
   cairo_fill_preserve(cr);
   P.stroke(0.03, kInk);
-  P.text(sq.center(), 0.5, "10 cm test square", Anchor::Middle, kGuide);
-  P.text(sq.center() + Eigen::Vector2d(0, 0.8), 0.35, "measure it: 10 cm on each side", Anchor::Middle, kGuide);
+  const Eigen::Vector2d title_at = map_inside ? Eigen::Vector2d(sq.center().x(), sq.min().y() + 0.7) : sq.center();
+  P.text(title_at, 0.45, "10 cm test square", Anchor::Middle, kGuide);
+  P.text(title_at + Eigen::Vector2d(0, 0.6), 0.3, "measure it: 10 cm on each side", Anchor::Middle, kGuide);
 }
 
 void draw_tile_marks(Painter& P, const PrintJob& job, const Page& page) {
@@ -261,7 +269,7 @@ void draw_tile_marks(Painter& P, const PrintJob& job, const Page& page) {
   const Piece& piece = job.pieces[t.piece];
   cairo_t* cr = P.cr();
   P.reset();
-  const Eigen::AlignedBox2d& C = L.tile_content;
+  const Eigen::AlignedBox2d& C = t.window;
   const double ov_x = C.sizes().x() - t.step_x, ov_y = C.sizes().y() - t.step_y;
   // Page position of a poster point (poster = the whole piece box; this tile's window starts at col*step).
   auto page_x = [&](double X) { return C.min().x() + X - t.col * t.step_x; };
@@ -292,30 +300,32 @@ void draw_tile_marks(Painter& P, const PrintJob& job, const Page& page) {
     for (double X = std::ceil(X0 / 4.0) * 4.0 + 2.0; page_x(X) < C.max().x(); X += 4.0) crosshair(page_x(X), y);
     P.stroke(0.025, kConnector);
   }
-  // The page map: the grid of tiles, this one filled.
-  const auto& M = L.map_box;
-  P.text(M.min() + Eigen::Vector2d(0.3, 0.4), 0.4,
-         piece.name + ": tile row " + std::to_string(t.row + 1) + ", column " + std::to_string(t.col + 1), Anchor::Start, kInk, true);
-  P.text(M.min() + Eigen::Vector2d(0.3, 1.1), 0.33, "trim one page on a green line and lay it over", Anchor::Start, kGuide);
-  P.text(M.min() + Eigen::Vector2d(0.3, 1.6), 0.33, "its neighbour, crosshairs on crosshairs", Anchor::Start, kGuide);
-  const Eigen::Vector2d area_min = M.min() + Eigen::Vector2d(0.3, 2.2);
-  const Eigen::Vector2d area = M.max() - area_min - Eigen::Vector2d(0.3, 0.3);
+  // The page map, inside the test square: the grid of tiles, this one filled.
+  const Eigen::AlignedBox2d& sq = page.test_square;
+  const Eigen::Vector2d area_min = sq.min() + Eigen::Vector2d(1.0, 2.0);
+  const Eigen::Vector2d area = sq.sizes() - Eigen::Vector2d(2.0, 4.2);
   const double cell = std::min(area.x() / t.cols, area.y() / t.rows);
+  const Eigen::Vector2d grid_min = area_min + 0.5 * (area - Eigen::Vector2d(cell * t.cols, cell * t.rows));
   for (int r = 0; r < t.rows; ++r)
     for (int c = 0; c < t.cols; ++c) {
-      cairo_rectangle(cr, area_min.x() + c * cell, area_min.y() + r * cell, cell * 0.95, cell * 0.95);
+      cairo_rectangle(cr, grid_min.x() + c * cell, grid_min.y() + r * cell, cell * 0.92, cell * 0.92);
       if (r == t.row && c == t.col) {
         cairo_set_source_rgb(cr, 0.75, 0.88, 0.75);
         cairo_fill_preserve(cr);
       }
       P.stroke(0.02, kInk);
     }
+  const Eigen::Vector2d below(sq.center().x(), sq.max().y() - 1.7);
+  P.text(below, 0.35, piece.name + ": row " + std::to_string(t.row + 1) + " of " + std::to_string(t.rows) + ", column " +
+                          std::to_string(t.col + 1) + " of " + std::to_string(t.cols), Anchor::Middle, kInk, true);
+  P.text(below + Eigen::Vector2d(0, 0.55), 0.28, "trim one page on a green line, lay it over", Anchor::Middle, kGuide);
+  P.text(below + Eigen::Vector2d(0, 1.0), 0.28, "its neighbour, crosshairs on crosshairs", Anchor::Middle, kGuide);
 }
 
 std::vector<std::vector<std::string>> guide_pages(const PrintJob& job) {
   const std::vector<std::string>& lines = job.guide;
   const double line_h = 0.62;
-  const int per_page = std::max(1, static_cast<int>((job.layout.tile_content.sizes().y() - 0.5) / line_h));
+  const int per_page = std::max(1, static_cast<int>((job.layout.text_area.sizes().y() - 0.5) / line_h));
   std::vector<std::vector<std::string>> pages;
   for (size_t i = 0; i < lines.size(); i += per_page)
     pages.emplace_back(lines.begin() + i, lines.begin() + std::min(lines.size(), i + per_page));
@@ -325,7 +335,7 @@ std::vector<std::vector<std::string>> guide_pages(const PrintJob& job) {
 
 void draw_guide_page(Painter& P, const PrintJob& job, const std::vector<std::string>& lines) {
   P.reset();
-  Eigen::Vector2d at = job.layout.tile_content.min() + Eigen::Vector2d(0, 0.5);
+  Eigen::Vector2d at = job.layout.text_area.min() + Eigen::Vector2d(0, 0.5);
   for (const auto& l : lines) {
     const bool heading = &l == &lines.front() && l == "How to sew it";
     P.text(at, heading ? 0.6 : 0.38, l, Anchor::Start, kInk, heading);
@@ -357,7 +367,7 @@ void draw_sheet(Painter& P, const PrintJob& job, const Sheet& sheet) {
   P.reset();
   P.text({1.5, 1.0}, 0.5, job.title + " - pattern at 1:1, cm; seam allowance " + format_length(job.options.allowance, job.options.units),
          Anchor::Start, kInk, true, "title");
-  for (const auto& pl : sheet.items) draw_piece(P, job.pieces[pl.piece], pl, job.options, false);
+  for (const auto& pl : sheet.items) draw_piece(P, job.pieces[pl.piece], pl, job.options, nullptr);
   if (!job.options.connectors) return;
   // Connectors: a line from each seam's number on one side to the same number on the other.
   P.reset();
@@ -378,8 +388,8 @@ void draw_pdf_page(Painter& P, const PrintJob& job, size_t index, int total) {
   const Page& page = job.layout.pages[index];
   std::string heading = "pattern pieces";
   if (page.tile) heading = "tiled piece " + job.pieces[page.tile->piece].name;
-  draw_frame(P, job, static_cast<int>(index) + 1, total, heading);
-  for (const auto& pl : page.items) draw_piece(P, job.pieces[pl.piece], pl, job.options, true);
+  for (const auto& pl : page.items) draw_piece(P, job.pieces[pl.piece], pl, job.options, &page.test_square);
+  draw_frame(P, job, static_cast<int>(index) + 1, total, heading, page.test_square, page.tile.has_value());
   if (page.tile) draw_tile_marks(P, job, page);
 }
 
@@ -420,7 +430,8 @@ std::string render_pdf(const PrintJob& job) {
       cairo_show_page(cr);
     }
     for (size_t g = 0; g < guide.size(); ++g) {
-      draw_frame(P, job, static_cast<int>(job.layout.pages.size() + g) + 1, total, "sewing guide");
+      draw_frame(P, job, static_cast<int>(job.layout.pages.size() + g) + 1, total, "sewing guide", job.layout.test_square,
+                 false);
       draw_guide_page(P, job, guide[g]);
       cairo_show_page(cr);
     }

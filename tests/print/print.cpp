@@ -86,27 +86,38 @@ Model dart_square() {
 
 void check_layout_invariants(const PrintJob& job) {
   const Layout& L = job.layout;
-  CHECK(L.test_square.sizes().x() == doctest::Approx(10.0));
-  CHECK(L.test_square.sizes().y() == doctest::Approx(10.0));
-  CHECK(L.printable.contains(L.test_square));
   std::vector<int> packed(job.pieces.size(), 0);
   std::map<int, std::set<std::pair<int, int>>> tiles;
   for (size_t p = 0; p < L.pages.size(); ++p) {
     CAPTURE(p);
     const Page& page = L.pages[p];
+    CHECK(page.test_square.sizes().x() == doctest::Approx(10.0));
+    CHECK(page.test_square.sizes().y() == doctest::Approx(10.0));
+    CHECK(L.content.contains(page.test_square));
     std::vector<Eigen::AlignedBox2d> boxes;
     for (const auto& pl : page.items) {
       if (pl.clip) {
-        // A tile: its window lies inside the printable area, clear of the test square.
+        // A tile: its window lies inside the printable area; the test square crosses no line of the
+        // piece (it lies on empty paper or inside the sewing line).
         CHECK(L.printable.contains(*pl.clip));
-        CHECK(pl.clip->intersection(L.test_square).isEmpty());
         REQUIRE(page.tile);
+        CHECK(pl.clip->isApprox(page.tile->window));
+        const Piece& piece = job.pieces[pl.piece];
+        for (const auto* loops : {&piece.cut, &piece.sewing})
+          for (const auto& loop : *loops)
+            for (size_t k = 0; k < loop.size(); ++k) {
+              const Eigen::Vector2d a = to_page(piece, pl, loop[k]);
+              const Eigen::Vector2d b = to_page(piece, pl, loop[(k + 1) % loop.size()]);
+              // Sampled along the edge: no point of a line inside the square.
+              for (double f = 0; f <= 1.0; f += 0.125)
+                if (pl.clip->contains(a + f * (b - a))) CHECK_FALSE(page.test_square.contains(a + f * (b - a)));
+            }
         tiles[pl.piece].insert({page.tile->row, page.tile->col});
         continue;
       }
       const Eigen::AlignedBox2d box = placed_box(job.pieces[pl.piece], pl);
       CHECK(L.content.contains(box));
-      CHECK(box.intersection(L.test_square).isEmpty());
+      CHECK(box.intersection(page.test_square).isEmpty());
       for (const auto& other : boxes) CHECK(box.intersection(other).isEmpty());
       // Every cut-line point lands inside the box, so the boxes bound the pieces.
       for (const auto& loop : job.pieces[pl.piece].cut)
@@ -235,7 +246,7 @@ TEST_CASE("small pieces share a page; a piece larger than the page is tiled with
   REQUIRE(tiled.layout.pages.size() >= 4);
   const Tile& t = *tiled.layout.pages[0].tile;
   CHECK(t.rows * t.cols == int(tiled.layout.pages.size()));
-  CHECK(tiled.layout.tile_content.sizes().x() - t.step_x == doctest::Approx(o.tile_overlap));
+  CHECK(t.window.sizes().x() - t.step_x == doctest::Approx(o.tile_overlap));
   check_allowance(tiled);
 }
 
