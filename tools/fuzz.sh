@@ -12,8 +12,9 @@ if [ ! -f "$build/build.ninja" ]; then
   CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DPLUSHIE_BUILD_FUZZERS=ON -DPLUSHIE_BUILD_TESTS=OFF -DPLUSHIE_BUILD_PERF=OFF
 fi
-cmake --build "$build" --target fuzz_design fuzz_create
-mkdir -p "$build/corpus-design" "$build/corpus-create" "$build/findings"
+cmake --build "$build" --target fuzz_design fuzz_create fuzz_print
+mkdir -p "$build/corpus-design" "$build/corpus-create" "$build/corpus-print" "$build/findings"
+cp "$root"/tests/fuzz/corpus-print/*.json "$build/corpus-print/"
 cp "$root"/examples/*.json "$build/corpus-design/"
 python3 - "$root/examples" "$build/corpus-create" <<'PY'
 import json, struct, sys, pathlib
@@ -21,8 +22,9 @@ for f in pathlib.Path(sys.argv[1]).glob("*.json"):
     stroke = json.load(open(f))["ops"][0]["stroke"]
     pathlib.Path(sys.argv[2], f.stem + ".bin").write_bytes(b"".join(struct.pack("<ff", x, y) for x, y in stroke))
 PY
+export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 status=0
-for target in fuzz_design fuzz_create; do
+for target in fuzz_design fuzz_create fuzz_print; do
   echo "fuzz: $target for ${seconds}s" >&2
   if ! "$build/tests/fuzz/$target" "$build/corpus-${target#fuzz_}" -max_total_time="$seconds" -timeout=30 \
       -rss_limit_mb=4096 -artifact_prefix="$build/findings/$target-" -print_final_stats=1 2> "$build/$target.log"; then

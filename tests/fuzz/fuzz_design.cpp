@@ -8,12 +8,14 @@
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
 #include "engine/op/params.hpp"
+#include "engine/print/print.hpp"
 #include "ops/registry.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const plushie::OperationRegistry registry = plushie::ops::default_registry();
   try {
     const plushie::Design d = plushie::parse_design(std::string_view(reinterpret_cast<const char*>(data), size));
+    (void)plushie::print::read_print_options(d.print, "$.print");
     plushie::Model model;
     for (size_t i = 0; i < d.ops.size() && i < 4; ++i) {
       const std::string path = "$.ops[" + std::to_string(i) + "]";
