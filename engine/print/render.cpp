@@ -229,8 +229,8 @@ void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const Print
       return Eigen::Vector2d(a.inverse() * Eigen::Vector2d(0, 1));
     }();
     P.text(*label, 0.6, piece.name, Anchor::Middle, kInk, true, "patch");
-    P.text(*label + 0.8 * down_uv, 0.4, "cut " + std::to_string(piece.cut_count) + ", printed side up", Anchor::Middle, kInk);
-    P.text(*label + 1.4 * down_uv, 0.35, "on the fabric's right side", Anchor::Middle, kGuide);
+    P.text(*label + 0.8 * down_uv, 0.4, "cut " + std::to_string(piece.cut_count) + ", not mirrored", Anchor::Middle, kInk);
+    P.text(*label + 1.4 * down_uv, 0.35, "printed side on the fabric's right side", Anchor::Middle, kGuide);
   }
   for (const auto& side : piece.sides)
     if (visible(side.label_at))
@@ -264,7 +264,6 @@ void draw_frame(Painter& P, const PrintJob& job, int page_number, int page_count
 }
 
 void draw_tile_marks(Painter& P, const PrintJob& job, const Page& page) {
-  const Layout& L = job.layout;
   const Tile& t = *page.tile;
   const Piece& piece = job.pieces[t.piece];
   cairo_t* cr = P.cr();

@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <set>
 #include <numeric>
@@ -218,6 +220,28 @@ TEST_CASE("every example prints: allowance, layout, seam numbers and notches hol
   }
 }
 
+TEST_CASE("every example's PDF opens: pdftoppm renders each of its pages, A4 and Letter") {
+  REQUIRE_MESSAGE(std::system("command -v pdftoppm >/dev/null 2>&1") == 0, "pdftoppm (poppler-utils) is needed");
+  test::TempDir dir;
+  for (const std::string name : {"bear", "fish", "star"})
+    for (PageSize size : {PageSize::A4, PageSize::Letter}) {
+      CAPTURE(name);
+      PrintOptions o;
+      o.page = size;
+      const PrintJob job = make_print_job(example(name), o, name);
+      const auto pdf = dir.path / (name + ".pdf");
+      std::ofstream(pdf, std::ios::binary) << render_pdf(job);
+      const auto prefix = dir.path / (name + (size == PageSize::A4 ? "-a4" : "-letter"));
+      REQUIRE(std::system(("pdftoppm -r 8 -png '" + pdf.string() + "' '" + prefix.string() + "' >/dev/null 2>&1").c_str()) == 0);
+      size_t rendered = 0;
+      for (const auto& e : std::filesystem::directory_iterator(dir.path))
+        if (e.path().filename().string().rfind(prefix.filename().string() + "-", 0) == 0 && e.path().extension() == ".png")
+          ++rendered;
+      CHECK(rendered > job.layout.pages.size());  // every layout page, then the sewing guide
+      CHECK(rendered <= job.layout.pages.size() + 2);
+    }
+}
+
 TEST_CASE("a larger allowance moves the cut line out by exactly that much") {
   const Model& m = example("fish");
   PrintOptions o;
@@ -359,7 +383,9 @@ TEST_CASE("the SVG sheet is 1:1 in cm and numbers each seam on both sides as tex
   const std::string svg = render_sheet_svg(job);
   CHECK(svg.find("cm\" height=\"") != std::string::npos);
   for (const auto& s : m.pattern.seams) {
-    const std::string tag = ">" + std::to_string(s.id) + "</text>";
+    std::string tag = std::to_string(s.id);
+    tag.insert(0, 1, '>');
+    tag.append("</text>");
     size_t count = 0;
     for (size_t at = svg.find("class=\"seam\""); at != std::string::npos; at = svg.find("class=\"seam\"", at + 1))
       if (svg.compare(svg.find('>', at), tag.size(), tag) == 0) ++count;
