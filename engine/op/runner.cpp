@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace plushie {
 
@@ -47,12 +48,19 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
 
   auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
 
+  // The nodes run one after another on TBB's threads; the baton tells ThreadSanitizer so (parallel.hpp).
+  using par::Baton;
+  struct Passes {  // passes the baton when a node's body ends without handing over
+    ~Passes() { Baton::pass(); }
+  };
   flow::graph g;
   using Step = int;
   using SimNode = flow::multifunction_node<Step, std::tuple<Step, Step>>;
   using FitNode = flow::multifunction_node<Step, std::tuple<Step>>;
 
   flow::function_node<Step, Step> construct(g, flow::serial, [&](Step s) -> Step {
+    Baton::take();
+    const Passes on_exit;
     try {
       op.construct(work);
       if (!work.mesh.all_finite()) throw NumericalError("construct produced non-finite positions");
@@ -66,6 +74,8 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
   auto last_log = t0;
   SimNode simulate(g, flow::serial, [&](Step s, SimNode::output_ports_type& out) {
+    Baton::take();
+    const Passes on_exit;
     if (failure) return;
     try {
       if (cancelled()) throw Cancelled();
@@ -81,6 +91,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
       }
       progress.at_equilibrium = st.converged || st.exhausted;
       if (options.on_shape) options.on_shape(work, progress);
+      Baton::pass();
       if (progress.at_equilibrium) std::get<1>(out).try_put(s);
       else std::get<0>(out).try_put(s);
     } catch (...) {
@@ -89,6 +100,8 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   });
 
   FitNode fit(g, flow::serial, [&](Step s, FitNode::output_ports_type& out) {
+    Baton::take();
+    const Passes on_exit;
     if (failure) return;
     try {
       if (cancelled()) throw Cancelled();
@@ -104,6 +117,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
       }
       cycles_before_reset += solver.status().cycles;
       solver.reset(work.mesh, true);  // rest lengths changed: a new equilibrium, warm-started from this shape
+      Baton::pass();
       std::get<0>(out).try_put(s + 1);
     } catch (...) {
       failure = std::current_exception();
@@ -115,8 +129,10 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   flow::make_edge(flow::output_port<1>(simulate), fit);
   flow::make_edge(flow::output_port<0>(fit), simulate);
 
+  Baton::pass();
   construct.try_put(0);
   g.wait_for_all();
+  Baton::take();
 
   if (failure) std::rethrow_exception(failure);
   if (!finished) throw std::logic_error("operation graph stopped without finishing");

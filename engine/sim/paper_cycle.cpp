@@ -3,14 +3,13 @@
 // so every decision it takes is the same for every thread count.
 #include "engine/sim/paper_cycle.hpp"
 
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/sim/pressure.hpp"
 #include "engine/sim/stretch.hpp"
 
@@ -55,9 +54,9 @@ void PaperCycleSolver::snapshot(const SimMesh& mesh) {
 }
 
 double PaperCycleSolver::max_drift(const SimMesh& m) const {
-  return tbb::parallel_reduce(
-      tbb::blocked_range<int32_t>(0, m.num_vertices(), kVertexGrain), 0.0,
-      [&](const auto& r, double best) {
+  return par::deterministic_reduce(
+      0, m.num_vertices(), kVertexGrain, 0.0,
+      [&](const par::Range& r, double best) {
         for (int32_t v = r.begin(); v != r.end(); ++v) {
           const double d = std::hypot(double(m.x[v]) - sx_[v], double(m.y[v]) - sy_[v], double(m.z[v]) - sz_[v]);
           best = std::isnan(d) ? INFINITY : std::max(best, d);

@@ -10,15 +10,15 @@
 // for any thread count or partitioning.
 #include "engine/sim/pressure.hpp"
 
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_for.h>
 
 #include <cmath>
+
+#include "engine/core/parallel.hpp"
 
 namespace plushie {
 
 void compute_face_geometry(const SimMesh& m, SimWorkspace& ws) {
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_faces(), kFaceGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_faces(), kFaceGrain, [&](const auto& r) {
     for (int32_t f = r.begin(); f != r.end(); ++f) {
       const auto& t = m.tri[f];
       const float ax = m.x[t[1]] - m.x[t[0]], ay = m.y[t[1]] - m.y[t[0]], az = m.z[t[1]] - m.z[t[0]];
@@ -33,7 +33,7 @@ void compute_face_geometry(const SimMesh& m, SimWorkspace& ws) {
 }
 
 void apply_pressure(SimMesh& m, const SimWorkspace& ws, float alpha) {
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_vertices(), kVertexGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_vertices(), kVertexGrain, [&](const auto& r) {
     for (int32_t v = r.begin(); v != r.end(); ++v) {
       if (m.pinned[v]) continue;
       // sum A(f) n(f) is the sum of the area-weighted normals; divide by sum A(f).

@@ -12,22 +12,22 @@
 // thread count (tests/engine/kernels.cpp checks 1 against 2 threads).
 #include "engine/sim/stretch.hpp"
 
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_for.h>
 
 #include <cmath>
+
+#include "engine/core/parallel.hpp"
 
 namespace plushie {
 
 void compute_edge_weights(const SimMesh& m, SimWorkspace& ws) {
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_edges(), kEdgeGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_edges(), kEdgeGrain, [&](const auto& r) {
     for (int32_t e = r.begin(); e != r.end(); ++e) {
       float w = ws.face_area[m.edge_f0[e]];
       if (m.edge_f1[e] >= 0) w += ws.face_area[m.edge_f1[e]];
       ws.edge_w[e] = w;
     }
   });
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_vertices(), kVertexGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_vertices(), kVertexGrain, [&](const auto& r) {
     for (int32_t v = r.begin(); v != r.end(); ++v) {
       float s = 0;
       for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) s += ws.edge_w[m.ve_edge[k] >> 1];
@@ -37,7 +37,7 @@ void compute_edge_weights(const SimMesh& m, SimWorkspace& ws) {
 }
 
 void stretch_iteration(SimMesh& m, SimWorkspace& ws, float beta) {
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_edges(), kEdgeGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_edges(), kEdgeGrain, [&](const auto& r) {
     for (int32_t e = r.begin(); e != r.end(); ++e) {
       const int32_t a = m.edge_v0[e], b = m.edge_v1[e];
       const float dx = m.x[b] - m.x[a], dy = m.y[b] - m.y[a], dz = m.z[b] - m.z[a];
@@ -49,7 +49,7 @@ void stretch_iteration(SimMesh& m, SimWorkspace& ws, float beta) {
       ws.edge_tz[e] = s * dz;
     }
   });
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, m.num_vertices(), kVertexGrain), [&](const auto& r) {
+  par::parallel_for(0, m.num_vertices(), kVertexGrain, [&](const auto& r) {
     for (int32_t v = r.begin(); v != r.end(); ++v) {
       if (m.pinned[v] || ws.vertex_wsum[v] <= 0.0f) continue;
       float sx = 0, sy = 0, sz = 0;
@@ -71,8 +71,7 @@ void stretch_iteration(SimMesh& m, SimWorkspace& ws, float beta) {
 
 void stretch_sweep(SimMesh& m, const SimWorkspace& ws, float beta, bool stretched_only) {
   for (int32_t c = 0; c < m.num_colors(); ++c) {
-    tbb::parallel_for(tbb::blocked_range<int32_t>(m.color_offset[c], m.color_offset[c + 1], kVertexGrain),
-                      [&](const auto& r) {
+    par::parallel_for(m.color_offset[c], m.color_offset[c + 1], kVertexGrain, [&](const auto& r) {
       for (int32_t k = r.begin(); k != r.end(); ++k) {
         const int32_t v = m.color_vertex[k];
         if (m.pinned[v] || (!stretched_only && ws.vertex_wsum[v] <= 0.0f)) continue;

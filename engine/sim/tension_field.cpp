@@ -6,19 +6,16 @@
 //
 // Two parallel passes: each face computes its energy and its three corner gradients from positions that
 // nobody writes; each vertex then gathers its faces' corner gradients in ascending CSR order. The energy
-// is summed by tbb::parallel_deterministic_reduce over a fixed simple_partitioner split, so energy and
+// is summed by par::deterministic_reduce (tbb::parallel_deterministic_reduce) over a fixed split, so energy and
 // gradient are bit-identical for any thread count.
 #include "engine/sim/tension_field.hpp"
-#include "engine/sim/workspace.hpp"
-
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/parallel_reduce.h>
-#include <oneapi/tbb/partitioner.h>
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "engine/core/parallel.hpp"
+#include "engine/sim/workspace.hpp"
 
 namespace plushie {
 
@@ -98,9 +95,9 @@ double tension_field_energy(const SimMesh& m, const TriangleRest& rest, const Te
   grad.resize(static_cast<size_t>(nv) * 3);
   const double k = prm.stiffness, smax = prm.stretch_max, p = prm.pressure;
 
-  const double energy = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<int32_t>(0, nf, kFaceGrain), 0.0,
-      [&](const tbb::blocked_range<int32_t>& r, double acc) {
+  const double energy = par::deterministic_reduce(
+      0, nf, kFaceGrain, 0.0,
+      [&](const par::Range& r, double acc) {
         for (int32_t f = r.begin(); f != r.end(); ++f) {
           const auto& t = m.tri[f];
           const double* x0 = &x[3 * t[0]];
@@ -150,9 +147,9 @@ double tension_field_energy(const SimMesh& m, const TriangleRest& rest, const Te
         }
         return acc;
       },
-      [](double a, double b) { return a + b; }, tbb::simple_partitioner());
+      [](double a, double b) { return a + b; });
 
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, nv, kVertexGrain), [&](const auto& r) {
+  par::parallel_for(0, nv, kVertexGrain, [&](const auto& r) {
     for (int32_t v = r.begin(); v != r.end(); ++v) {
       double g[3] = {0, 0, 0};
       if (!m.pinned[v]) {
