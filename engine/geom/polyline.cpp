@@ -98,6 +98,12 @@ double open_length(const Polyline2& open) {
   return l;
 }
 
+std::vector<double> cumulative_lengths(const Polyline2& open) {
+  std::vector<double> s(open.size(), 0.0);
+  for (size_t i = 1; i < open.size(); ++i) s[i] = s[i - 1] + (open[i] - open[i - 1]).norm();
+  return s;
+}
+
 namespace {
 
 // Edges of a closed polygon that touch a non-adjacent edge (or fold back onto a neighbour).

@@ -14,6 +14,8 @@ double signed_area(const Polyline2& closed);  // > 0 when counter-clockwise
 double perimeter(const Polyline2& closed);
 Eigen::AlignedBox2d bounding_box(const Polyline2& pts);
 double open_length(const Polyline2& open);
+// Arc length from the first point to each point of an open polyline (0 first, open_length last).
+std::vector<double> cumulative_lengths(const Polyline2& open);
 // True when no two non-adjacent edges of the closed polygon touch (and it has >= 3 points).
 bool is_simple_polygon(const Polyline2& closed);
 // Indices of the edges (edge i runs from point i to i+1) that cross another edge of the closed polygon.

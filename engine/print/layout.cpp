@@ -233,8 +233,8 @@ Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
         std::vector<Page> tiles = tile_piece(pieces[i], i, rot, banded, L, o);
         if (!tiles.empty() && (!best || tiles.size() < best->size())) best = std::move(tiles);
       }
-    if (L.pages.size() + best->size() > kMaxPages)
-      throw InputError("the pattern needs more than " + std::to_string(int(kMaxPages)) + " pages");
+    if (!best || L.pages.size() + best->size() > static_cast<size_t>(kMaxPages))
+      throw InputError("the pattern needs more than " + std::to_string(kMaxPages) + " pages");
     for (auto& page : *best) L.pages.push_back(std::move(page));
   }
   return L;
@@ -301,8 +301,8 @@ static std::vector<Page> tile_grid(const Piece& piece, int index, int rot, bool 
         if (r + 1 < rows) room.max().y() -= ov;
         std::optional<Eigen::AlignedBox2d> found, inside_found;
         const double step = 0.5;
-        for (double y = room.max().y() - kSquare; y >= room.min().y() - 1e-9 && !found; y -= step)
-          for (double x = room.min().x(); x + kSquare <= room.max().x() + 1e-9 && !found; x += step) {
+        for (double y = room.max().y() - kSquare; y >= room.min().y() - 1e-9 && !found && !inside_found; y -= step)
+          for (double x = room.min().x(); x + kSquare <= room.max().x() + 1e-9 && !found && !inside_found; x += step) {
             const Eigen::AlignedBox2d sq(Eigen::Vector2d(x, y), Eigen::Vector2d(x + kSquare, y + kSquare));
             if (loops_meet_box(cut, sq)) continue;
             if (!point_in_polygon(sq.center(), cut[0])) {

@@ -8,12 +8,6 @@ namespace plushie::print {
 
 namespace {
 
-std::vector<double> arc_lengths(const Polyline2& path) {
-  std::vector<double> s(path.size(), 0.0);
-  for (size_t i = 1; i < path.size(); ++i) s[i] = s[i - 1] + (path[i] - path[i - 1]).norm();
-  return s;
-}
-
 // Point and unit tangent at arc length t along an open polyline.
 std::pair<Eigen::Vector2d, Eigen::Vector2d> point_at(const Polyline2& path, const std::vector<double>& at, double t) {
   size_t k = 1;
@@ -123,7 +117,7 @@ std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, 
       m.side = s;
       m.kind = seam.kind;
       for (int32_t v : side.vertices) m.path.push_back(patch.uv(v));
-      const std::vector<double> at = arc_lengths(m.path);
+      const std::vector<double> at = cumulative_lengths(m.path);
       m.length = at.back();
       auto outward_at = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& t) {
         Eigen::Vector2d n(t.y(), -t.x());

@@ -54,7 +54,7 @@ struct PrintOptions {
 };
 // Limits for the options above, so that a hostile file cannot ask for a kilometre of allowance.
 inline constexpr double kMaxAllowance = 5.0;
-inline constexpr double kMaxPages = 500;
+inline constexpr int kMaxPages = 500;
 
 // Reads the optional "print" object of a design file over `base`; InputError with the JSON path.
 PrintOptions read_print_options(const nlohmann::json& j, const std::string& path, PrintOptions base = {});

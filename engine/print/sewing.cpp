@@ -11,13 +11,6 @@ namespace plushie::print {
 
 namespace {
 
-// Arc length at each vertex of an open polyline.
-std::vector<double> arc_lengths(const Polyline2& path) {
-  std::vector<double> s(path.size(), 0.0);
-  for (size_t i = 1; i < path.size(); ++i) s[i] = s[i - 1] + (path[i] - path[i - 1]).norm();
-  return s;
-}
-
 Polyline2 side_path(const Pattern& pattern, const SeamSide& side) {
   const Patch& p = pattern.patch(side.patch);
   Polyline2 path;
@@ -70,19 +63,19 @@ SewingPlan plan_sewing(const Model& model) {
   const Seam* best = nullptr;
   double best_height = INFINITY;
   std::array<double, 2> best_range{0, 0};
-  double longest = 0;
+  double longest = 0, part_seams = 0;
   for (const auto& st : steps)
-    if (st.kind == SeamKind::Seam && !st.attaches && part_of(st.patches[0]) == main_part) longest = std::max(longest, st.length);
-  double part_seams = 0;
-  for (const auto& st : steps)
-    if (st.kind == SeamKind::Seam && !st.attaches && part_of(st.patches[0]) == main_part) part_seams += st.length;
+    if (st.kind == SeamKind::Seam && !st.attaches && part_of(st.patches[0]) == main_part) {
+      longest = std::max(longest, st.length);
+      part_seams += st.length;
+    }
   const double want = std::clamp(0.12 * part_seams, 3.0, 12.0);
   for (const auto& s : pattern.seams) {
     const auto& st = *std::find_if(steps.begin(), steps.end(), [&](const SewingStep& x) { return x.seam_id == s.id; });
     if (st.kind != SeamKind::Seam || st.attaches || part_of(st.patches[0]) != main_part) continue;
     if (st.length < 0.5 * longest || s.sides[0].vertices.size() < 3) continue;
     const Polyline2 path = side_path(pattern, s.sides[0]);
-    const std::vector<double> at = arc_lengths(path);
+    const std::vector<double> at = cumulative_lengths(path);
     const double total = at.back();
     const double len = std::min(want, 0.6 * total);
     const double keep = std::min(1.5, 0.2 * total);  // stay clear of the seam's ends, where others meet

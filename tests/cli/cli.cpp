@@ -259,9 +259,12 @@ TEST_CASE("run writes a printable PDF: every page renders, at true scale, with t
   // At 127 dpi a centimetre is 50 pixels: the test square's fill spans 500 of them on each page.
   for (int page = 1; page <= pages; ++page) {
     CAPTURE(page);
-    const std::string base = (dir.path / ("p" + std::to_string(page))).string();
-    REQUIRE(shell("pdftoppm -r 127 -f " + std::to_string(page) + " -l " + std::to_string(page) + " -singlefile '" +
-                  (out / "pattern.pdf").string() + "' '" + base + "'") == 0);
+    const std::string n = std::to_string(page);
+    const std::string base = (dir.path / ("p" + n)).string();
+    std::ostringstream cmd;
+    cmd << "pdftoppm -r 127 -f " << n << " -l " << n << " -singlefile '" << (out / "pattern.pdf").string() << "' '"
+        << base << "'";
+    REQUIRE(shell(cmd.str()) == 0);
     const Ppm img = read_ppm(base + ".ppm");
     CHECK(std::abs(img.width - 1050) <= 1);  // 21 cm
     int x0 = img.width, x1 = -1, y0 = img.height, y1 = -1;
