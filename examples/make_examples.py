@@ -52,7 +52,13 @@ designs = {
     "fish.json": hand(catmull_rom(fish_ctrl, 10), 12),
     "star.json": hand(polar(star, 260), 13),
 }
+# The fish shows the printable pattern's options (docs/ops/print.md): US Letter, labels in inches, the
+# connector lines of the paper's Figure 8 on the sheet.
+print_options = {"fish.json": {"page": "Letter", "units": "in", "connectors": True}}
 for name, stroke in designs.items():
+    design = {"plushie": 1, "ops": [{"op": "create", "stroke": stroke}]}
+    if name in print_options:
+        design["print"] = print_options[name]
     with open(name, "w") as f:
-        json.dump({"plushie": 1, "ops": [{"op": "create", "stroke": stroke}]}, f)
+        json.dump(design, f)
         f.write("\n")

@@ -364,7 +364,7 @@ Sheet sheet_of(const PrintJob& job) {
 
 void draw_sheet(Painter& P, const PrintJob& job, const Sheet& sheet) {
   P.reset();
-  P.text({1.5, 1.0}, 0.5, job.title + " - pattern at 1:1, cm; seam allowance " + format_length(job.options.allowance, job.options.units),
+  P.text({1.5, 1.0}, 0.5, job.title + " - pattern at 1:1 (actual size); seam allowance " + format_length(job.options.allowance, job.options.units),
          Anchor::Start, kInk, true, "title");
   for (const auto& pl : sheet.items) draw_piece(P, job.pieces[pl.piece], pl, job.options, nullptr);
   if (!job.options.connectors) return;
