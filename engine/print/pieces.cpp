@@ -1,6 +1,7 @@
 // From patches to printable pieces: sewing and cut lines, seam numbers, notches, darts, grain line, opening.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "engine/print/print.hpp"
 
@@ -38,17 +39,21 @@ struct Inside {
   }
 };
 
-// The inside point farthest from the outline (on a grid): where the label and the grain line go.
-Eigen::Vector2d roomiest_point(const std::vector<Polyline2>& loops, const Inside& inside) {
+}  // namespace
+
+std::optional<Eigen::Vector2d> roomiest_point(const std::vector<Polyline2>& loops,
+                                              const std::function<double(const Eigen::Vector2d&)>& room, double least) {
+  const Inside inside{loops};
   const Eigen::AlignedBox2d box = bounding_box(loops[0]);
-  Eigen::Vector2d best = box.center();
-  double best_d = -INFINITY;
-  const int n = 40;
+  std::optional<Eigen::Vector2d> best;
+  double best_d = least;
+  const int n = 40;  // a grid of 41 x 41 points over the outline's box
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j) {
       const Eigen::Vector2d p = box.min() + Eigen::Vector2d(i, j).cwiseProduct(box.sizes()) / n;
       if (!inside(p)) continue;
-      double d = INFINITY;
+      double d = room ? room(p) : INFINITY;
+      if (d <= best_d) continue;
       for (const auto& loop : loops) d = std::min(d, distance_to_polygon(p, loop));
       if (d > best_d) {
         best_d = d;
@@ -57,8 +62,6 @@ Eigen::Vector2d roomiest_point(const std::vector<Polyline2>& loops, const Inside
     }
   return best;
 }
-
-}  // namespace
 
 Eigen::AlignedBox2d Piece::cut_box() const {
   Eigen::AlignedBox2d box;
@@ -81,7 +84,7 @@ std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, 
     }
     pc.cut = options.allowance > 0 ? offset_loops(pc.sewing, options.allowance) : pc.sewing;
     const Inside inside{pc.sewing};
-    pc.label_at = roomiest_point(pc.sewing, inside);
+    pc.label_at = roomiest_point(pc.sewing).value_or(bounding_box(pc.sewing[0]).center());
 
     // Grain line: along v through the label point, most of the way across the piece there.
     double lo = 0, hi = 0;

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -115,6 +116,12 @@ struct Piece {
   Eigen::AlignedBox2d cut_box() const;
 };
 std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, const PrintOptions& options);
+// The point inside the loops (outer first, then holes), on a 41 x 41 grid over their box, farthest from
+// the outline and with the most `room` (a further limit on the distance, cm; none when empty); nothing
+// when no point has more than `least`. Where labels and the grain line go.
+std::optional<Eigen::Vector2d> roomiest_point(const std::vector<Polyline2>& loops,
+                                              const std::function<double(const Eigen::Vector2d&)>& room = {},
+                                              double least = 0.0);
 // The sewing loops offset by `distance` cm (outward for the outer loop, into the holes), with round joins
 // (Clipper). Counter-clockwise outer loops, clockwise holes.
 std::vector<Polyline2> offset_loops(const std::vector<Polyline2>& loops, double distance);

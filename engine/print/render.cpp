@@ -139,25 +139,13 @@ void arrow_head(Painter& P, const Eigen::Vector2d& tip, const Eigen::Vector2d& f
 // from both the outline and the window's edges. Nothing when the window shows no roomy inside part.
 std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Placement& pl,
                                                   const Eigen::AlignedBox2d& avoid) {
-  const Eigen::AlignedBox2d box = bounding_box(piece.sewing[0]);
   const Eigen::AlignedBox2d& clip = *pl.clip;
-  std::optional<Eigen::Vector2d> best;
-  double best_d = 1.5;  // cm: the name and the "cut" line need about this much room around the spot
-  const int n = 40;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) {
-      const Eigen::Vector2d p = box.min() + Eigen::Vector2d(i, j).cwiseProduct(box.sizes()) / n;
-      const Eigen::Vector2d q = to_page(piece, pl, p);
-      if (!clip.contains(q) || !point_in_polygon(p, piece.sewing[0])) continue;
-      if (avoid.exteriorDistance(q) < 3.0) continue;
-      double d = std::min({q.x() - clip.min().x(), clip.max().x() - q.x(), q.y() - clip.min().y(), clip.max().y() - q.y()});
-      for (const auto& loop : piece.sewing) d = std::min(d, distance_to_polygon(p, loop));
-      if (d > best_d) {
-        best_d = d;
-        best = p;
-      }
-    }
-  return best;
+  const auto room = [&](const Eigen::Vector2d& uv) -> double {
+    const Eigen::Vector2d q = to_page(piece, pl, uv);
+    if (!clip.contains(q) || avoid.exteriorDistance(q) < 3.0) return -INFINITY;
+    return std::min({q.x() - clip.min().x(), clip.max().x() - q.x(), q.y() - clip.min().y(), clip.max().y() - q.y()});
+  };
+  return roomiest_point(piece.sewing, room, 1.5);  // the name and the "cut" lines need about 1.5 cm around
 }
 
 // `page_square`: the page's test square, which labels keep clear of (null on the sheet).
