@@ -26,7 +26,10 @@ export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LS
 status=0
 for target in fuzz_design fuzz_create fuzz_print; do
   echo "fuzz: $target for ${seconds}s" >&2
+  # A fixed seed: CI explores the same inputs in the same order each time (how far it gets depends on the
+  # machine's speed), so a finding can be replayed; PLUSHIE_FUZZ_SEED=0 asks libFuzzer for a random one.
   if ! "$build/tests/fuzz/$target" "$build/corpus-${target#fuzz_}" -max_total_time="$seconds" -timeout=30 \
+      -seed="${PLUSHIE_FUZZ_SEED:-1}" \
       -rss_limit_mb=4096 -artifact_prefix="$build/findings/$target-" -print_final_stats=1 2> "$build/$target.log"; then
     status=1
     tail -40 "$build/$target.log" >&2
