@@ -15,8 +15,20 @@ add_executable(plushie_tests
   ops/create.cpp
   print/print.cpp
   cli/cli.cpp
+  designer/designer.cpp
 )
-target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_mesher doctest::doctest)
+target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_mesher doctest::doctest)
 target_compile_definitions(plushie_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 doctest_discover_tests(plushie_tests)
+
+# The window, end to end under Xvfb (only where plushie-gui is built: not in sanitizer builds).
+if(TARGET plushie-gui)
+  add_executable(plushie_gui_tests main.cpp gui/e2e.cpp)
+  target_link_libraries(plushie_gui_tests PRIVATE plushie_designer doctest::doctest PkgConfig::STB)
+  target_compile_definitions(plushie_gui_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PLUSHIE_GUI="$<TARGET_FILE:plushie-gui>" PLUSHIE_CLI="$<TARGET_FILE:plushie>")
+  target_include_directories(plushie_gui_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(plushie_gui_tests plushie-gui plushie)
+  doctest_discover_tests(plushie_gui_tests)
+endif()

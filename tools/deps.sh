@@ -3,7 +3,8 @@
 set -euo pipefail
 PLUSHIE_PACKAGES=(cmake ninja-build g++ ccache pkg-config
   libtbb-dev libeigen3-dev libopenmesh-dev libcgal-dev nlohmann-json3-dev doctest-dev
-  libcairo2-dev libpolyclipping-dev poppler-utils)
+  libcairo2-dev libpolyclipping-dev poppler-utils
+  libglfw3-dev libimgui-dev libosd-dev libstb-dev xvfb xauth libgl1-mesa-dri)
 # The reliability checks (tools/fuzz.sh, sanitizer builds) also need clang's libFuzzer and python3.
 if [ "${PLUSHIE_FUZZ_DEPS:-0}" = 1 ]; then
   PLUSHIE_PACKAGES+=(clang libclang-rt-14-dev python3)

@@ -61,29 +61,44 @@ Design load_design_file(const std::string& path) {
   return parse_design(buf.str());
 }
 
+OpReport run_design_op(Model& model, const nlohmann::json& j, size_t index, const OperationRegistry& registry,
+                       const RunOptions& options) {
+  const std::string name = j.is_object() && j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "?";
+  const std::string where = "op " + std::to_string(index) + " (" + name + ")";
+  try {
+    if (name == "?") throw InputError("not an object with a string \"op\"");
+    const std::string path = "$.ops[" + std::to_string(index) + "]";
+    OpInput input{j, params::read_view(j, path), path};
+    auto op = registry.make(name, input);
+    return run_operation(model, *op, options);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  } catch (const NumericalError& e) {
+    throw NumericalError(where + ": " + e.what());
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(where + ": internal error: " + e.what());
+  }
+}
+
 Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options) {
   Replay r;
   r.model.edge_length = design.edge_length;
-  for (size_t i = 0; i < design.ops.size(); ++i) {
-    const auto& j = design.ops[i];
-    const std::string name = j.at("op").get<std::string>();
-    const std::string where = "op " + std::to_string(i) + " (" + name + ")";
-    try {
-      const std::string path = "$.ops[" + std::to_string(i) + "]";
-      OpInput input{j, params::read_view(j, path), path};
-      auto op = registry.make(name, input);
-      r.reports.push_back(run_operation(r.model, *op, options));
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
-    } catch (const NumericalError& e) {
-      throw NumericalError(where + ": " + e.what());
-    } catch (const Cancelled&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw std::runtime_error(where + ": internal error: " + e.what());
-    }
-  }
+  for (size_t i = 0; i < design.ops.size(); ++i) r.reports.push_back(run_design_op(r.model, design.ops[i], i, registry, options));
   return r;
+}
+
+std::string design_text(const Design& design) {
+  // Field by field so the file reads in the order of docs/design-file.md; numbers round-trip exactly.
+  std::string out = "{\n  \"plushie\": 1,\n";
+  if (design.edge_length > 0) out += "  \"edge_length\": " + nlohmann::json(design.edge_length).dump() + ",\n";
+  out += "  \"ops\": [";
+  for (size_t i = 0; i < design.ops.size(); ++i) out += (i ? ",\n    " : "\n    ") + design.ops[i].dump();
+  out += "\n  ]";
+  if (!design.print.is_null()) out += ",\n  \"print\": " + design.print.dump();
+  out += "\n}\n";
+  return out;
 }
 
 }  // namespace plushie

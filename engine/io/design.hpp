@@ -29,6 +29,12 @@ struct Replay {
   std::vector<OpReport> reports;
 };
 
+// Builds op number `index` of a design from its JSON object and runs it on the model (the one path for
+// the CLI's replay and the designer's live operations). Errors are InputError("op I (NAME): what").
+OpReport run_design_op(Model& model, const nlohmann::json& op, size_t index, const OperationRegistry& registry,
+                       const RunOptions& options);
+// The design file's text (parse_design reads it back to the same Design).
+std::string design_text(const Design& design);
 // Builds and runs every op in order. Errors are InputError("op I (NAME): what") with I the 0-based index.
 Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options);
 

@@ -1,0 +1,193 @@
+#include "frontends/designer/controller.hpp"
+
+#include <cmath>
+
+namespace plushie::designer {
+
+bool gesture_available(GestureKind kind, const OperationRegistry& registry) {
+  switch (kind) {
+    case GestureKind::Create: return registry.contains("create");
+    case GestureKind::Cut: return registry.contains("cut");
+    case GestureKind::Part: return registry.contains("part");
+    case GestureKind::Pull: return registry.contains("pull");
+    case GestureKind::None: break;
+  }
+  return false;
+}
+
+Controller::Controller(Document& doc, Session& session, Camera& camera, const OperationRegistry& registry)
+    : doc_(doc), session_(session), camera_(camera), registry_(registry) {}
+
+namespace {
+
+bool in_triangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const double d1 = cross(b - a, p - a), d2 = cross(c - b, p - b), d3 = cross(a - c, p - c);
+  const bool neg = d1 < 0 || d2 < 0 || d3 < 0, pos = d1 > 0 || d2 > 0 || d3 > 0;
+  return !(neg && pos);
+}
+
+}  // namespace
+
+bool Controller::over_model(const Eigen::Vector2d& px) const {
+  const Model& m = doc_.model();
+  if (m.mesh.num_faces() == 0 || !view3d.contains(px)) return false;
+  std::vector<Eigen::Vector2d> s(m.mesh.num_vertices());
+  for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) s[v] = camera_.project(m.world(v), view3d);
+  for (const auto& t : m.mesh.tri)
+    if (in_triangle(px, s[t[0]], s[t[1]], s[t[2]])) return true;
+  return false;
+}
+
+std::vector<std::vector<Eigen::Vector2d>> Controller::seam_lines() const {
+  const Model& m = doc_.model();
+  std::vector<std::vector<Eigen::Vector2d>> lines;
+  for (const Seam& seam : m.pattern.seams) {
+    const Patch& patch = m.pattern.patch(seam.sides[0].patch);
+    std::vector<Eigen::Vector2d> line;
+    for (int32_t i : seam.sides[0].vertices) line.push_back(camera_.project(m.world(patch.vertex3d(i)), view3d));
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+bool Controller::over_seam(const Eigen::Vector2d& px) const {
+  if (doc_.empty() || over_model(px)) return false;
+  return distance_to_polylines(px, seam_lines()) <= kSeamGrabPixels;
+}
+
+void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
+  std::vector<bool> on(stroke.size());
+  if (!doc_.empty()) {
+    // One projection of the model for the whole stroke.
+    const Model& m = doc_.model();
+    std::vector<Eigen::Vector2d> s(m.mesh.num_vertices());
+    for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) s[v] = camera_.project(m.world(v), view3d);
+    for (size_t i = 0; i < stroke.size(); ++i)
+      for (const auto& t : m.mesh.tri)
+        if (in_triangle(stroke[i], s[t[0]], s[t[1]], s[t[2]])) {
+          on[i] = true;
+          break;
+        }
+  }
+  const bool empty = doc_.empty() && !session_.busy();
+  const Gesture g = classify_stroke(stroke, on, empty);
+  last_gesture = g.kind;
+  if (g.kind == GestureKind::None) {
+    status_ = g.why;
+    return;
+  }
+  if (!gesture_available(g.kind, registry_)) {
+    status_ = std::string(gesture_name(g.kind)) + ": this operation is not available yet";
+    return;
+  }
+  nlohmann::json pts = nlohmann::json::array();
+  for (const auto& p : stroke) {
+    const Eigen::Vector2d xy = camera_.to_view_plane(p, view3d);
+    pts.push_back({xy.x(), xy.y()});
+  }
+  nlohmann::json op = {{"op", gesture_name(g.kind)}, {"stroke", pts}};
+  if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
+    op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
+  session_.submit(std::move(op));
+  status_ = std::string(gesture_name(g.kind)) + ": inflating...";
+}
+
+void Controller::undo() {
+  if (session_.busy()) {
+    session_.cancel_all();
+    session_.poll();
+  }
+  status_ = doc_.undo() ? "Undone." : "Nothing to undo.";
+}
+
+void Controller::redo() {
+  if (session_.busy()) {
+    session_.cancel_all();
+    session_.poll();
+  }
+  status_ = doc_.redo() ? "Redone." : "Nothing to redo.";
+}
+
+bool Controller::save(const std::filesystem::path& path) {
+  try {
+    doc_.save(path);
+    doc_.path = path;
+    doc_.dirty = false;
+    status_ = "Saved " + path.string() + ".";
+    return true;
+  } catch (const std::exception& e) {
+    status_ = e.what();
+    return false;
+  }
+}
+
+void Controller::handle(const InputEvent& e) {
+  using T = InputEvent::Type;
+  switch (e.type) {
+    case T::Down:
+      if (!view3d.contains(e.pos)) return;
+      last_ = e.pos;
+      if (e.button == MouseButton::Left) {
+        drag_ = Drag::Stroke;
+        stroke_.assign(1, e.pos);
+      } else if (e.button == MouseButton::Middle || (e.mods & kModShift)) {
+        drag_ = Drag::Pan;
+      } else {
+        drag_ = Drag::Orbit;
+      }
+      return;
+    case T::Move: {
+      const Eigen::Vector2d d = e.pos - last_;
+      last_ = e.pos;
+      if (drag_ == Drag::Stroke) {
+        if ((e.pos - stroke_.back()).norm() >= 2.0) stroke_.push_back(e.pos);
+      } else if (drag_ == Drag::Orbit) {
+        camera_.orbit(d.x(), d.y());
+      } else if (drag_ == Drag::Pan) {
+        camera_.pan(d.x(), d.y());
+      }
+      return;
+    }
+    case T::Up:
+      if (drag_ == Drag::Stroke) {
+        if ((e.pos - stroke_.back()).norm() > 0.0) stroke_.push_back(e.pos);
+        const auto s = std::move(stroke_);
+        stroke_.clear();
+        drag_ = Drag::None;
+        finish_stroke(s);
+      }
+      drag_ = Drag::None;
+      return;
+    case T::Scroll:
+      if (view3d.contains(e.pos)) camera_.zoom(std::pow(1.15, e.scroll), e.pos, view3d);
+      return;
+    case T::Key: {
+      const bool ctrl = e.mods & kModCtrl, shift = e.mods & kModShift;
+      if (ctrl && e.key == 'Z') shift ? redo() : undo();
+      else if (ctrl && e.key == 'Y') redo();
+      else if (ctrl && e.key == 'S') {
+        if (doc_.path.empty()) status_ = "Choose a file name in the toolbar's Save box first.";
+        else save(doc_.path);
+      } else if (e.key == kKeyEscape) {
+        if (session_.busy()) {
+          session_.cancel_all();
+          status_ = "Cancelled.";
+        }
+        stroke_.clear();
+        drag_ = Drag::None;
+      } else if (e.key == kKeyF1 || (!ctrl && e.key == 'H')) {
+        show_help = !show_help;
+      } else if (!ctrl && e.key >= '0' && e.key <= '3') {
+        subdivision = e.key - '0';
+      } else if (!ctrl && e.key == 'C') {
+        connectors = !connectors;
+      } else if (!ctrl && e.key == 'F') {
+        camera_.frame(doc_.model(), view3d);
+      }
+      return;
+    }
+  }
+}
+
+}  // namespace plushie::designer

@@ -1,0 +1,114 @@
+#include "frontends/designer/document.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+
+#include "engine/core/error.hpp"
+
+namespace plushie::designer {
+
+void Document::commit(nlohmann::json op, Model model, OpReport report) {
+  undo_.push_back(state_);
+  redo_.clear();
+  state_.design.ops.push_back(std::move(op));
+  state_.model = std::move(model);
+  state_.reports.push_back(std::move(report));
+  ++revision_;
+  dirty = true;
+}
+
+bool Document::undo() {
+  if (undo_.empty()) return false;
+  redo_.push_back(std::move(state_));
+  state_ = std::move(undo_.back());
+  undo_.pop_back();
+  ++revision_;
+  dirty = true;
+  return true;
+}
+
+bool Document::redo() {
+  if (redo_.empty()) return false;
+  undo_.push_back(std::move(state_));
+  state_ = std::move(redo_.back());
+  redo_.pop_back();
+  ++revision_;
+  dirty = true;
+  return true;
+}
+
+void Document::set_edge_length(double cm) {
+  state_.design.edge_length = cm;
+  state_.model.edge_length = cm;
+}
+
+void Document::replace(DocState state) {
+  state_ = std::move(state);
+  undo_.clear();
+  redo_.clear();
+  ++revision_;
+  dirty = false;
+}
+
+namespace {
+
+void write_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path.string() + ": cannot write (" + tmp.string() + ")");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(path.string() + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": cannot replace the file");
+  }
+}
+
+}  // namespace
+
+void Document::save(const std::filesystem::path& p) const {
+  if (empty()) throw std::runtime_error(p.string() + ": nothing to save yet (draw a model first)");
+  write_atomically(p, design_text(state_.design));
+}
+
+DocState open_design(const std::filesystem::path& path, const OperationRegistry& registry, const RunOptions& options) {
+  try {
+    const Design d = load_design_file(path.string());
+    Replay r = replay_design(d, registry, options);
+    return {d, std::move(r.model), std::move(r.reports)};
+  } catch (const InputError& e) {
+    throw InputError(path.filename().string() + ": " + e.what());
+  } catch (const NumericalError& e) {
+    throw NumericalError(path.filename().string() + ": " + e.what());
+  }
+}
+
+std::filesystem::path default_recovery_path() {
+  if (const char* x = std::getenv("XDG_STATE_HOME"); x && *x) return std::filesystem::path(x) / "plushie" / "recovery.json";
+  if (const char* h = std::getenv("HOME"); h && *h)
+    return std::filesystem::path(h) / ".local" / "state" / "plushie" / "recovery.json";
+  return std::filesystem::temp_directory_path() / "plushie-recovery.json";
+}
+
+void write_recovery(const Document& doc, const std::filesystem::path& path) {
+  if (doc.empty()) {
+    clear_recovery(path);
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  write_atomically(path, design_text(doc.state().design));
+}
+
+void clear_recovery(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+}
+
+}  // namespace plushie::designer

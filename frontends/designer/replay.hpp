@@ -1,0 +1,42 @@
+#pragma once
+// Recorded sessions: a JSON list of mouse and key events that the designer plays exactly as if they came
+// from the window (`plushie-gui --replay EVENTS.json --screenshot OUT.png`), and that tests play without
+// any window. docs/ops/designer.md describes the format:
+//
+//   {"plushie-replay": 1, "window": [W, H], "events": [
+//      {"stroke": [[x, y], ...]},                       left-button stroke, window pixels
+//      {"drag": [[x, y], ...], "button": "right", "shift": false},
+//      {"scroll": 2, "at": [x, y]},
+//      {"key": "Z", "ctrl": true, "shift": true},       one character, "Escape" or "F1"
+//      {"wait": "idle"},                                until the running operations are done
+//      {"frames": 30},                                  draw this many frames (the window only)
+//      {"screenshot": "file.png"} ]}                    save the current frame (the window only)
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "frontends/designer/controller.hpp"
+
+namespace plushie::designer {
+
+struct ReplayStep {
+  enum class Kind { Input, Wait, Frames, Screenshot } kind = Kind::Input;
+  InputEvent event;
+  int frames = 0;
+  std::string path;
+};
+
+struct ReplayScript {
+  int width = 1280, height = 720;
+  std::vector<ReplayStep> steps;
+};
+
+// Throws InputError with the JSON path of anything malformed.
+ReplayScript parse_replay(std::string_view text);
+ReplayScript load_replay(const std::filesystem::path& path);
+
+// Plays the input and wait steps against a controller (frames and screenshots need a window; skipped).
+void play_headless(const ReplayScript& script, Controller& controller, Session& session);
+
+}  // namespace plushie::designer

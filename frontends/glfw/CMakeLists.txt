@@ -1,0 +1,16 @@
+# plushie-gui: GLFW window, OpenGL 3.3 core, Dear ImGui (Debian's libimgui already holds the GLFW and
+# OpenGL3 backends), OpenSubdiv's Far refiner for the display surface, stb_image_write for screenshots.
+find_package(glfw3 3.3 REQUIRED)
+find_package(OpenGL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET GLOBAL stb)
+# OpenSubdiv's CMake config names static libraries Debian does not ship: find the CPU library directly.
+find_path(OSD_INCLUDE_DIR opensubdiv/version.h REQUIRED)
+find_library(OSD_CPU_LIBRARY osdCPU REQUIRED)
+add_library(plushie_osd INTERFACE)
+target_include_directories(plushie_osd INTERFACE ${OSD_INCLUDE_DIR})
+target_link_libraries(plushie_osd INTERFACE ${OSD_CPU_LIBRARY})
+
+add_executable(plushie-gui main.cpp renderer.cpp subdivision.cpp)
+target_link_libraries(plushie-gui PRIVATE plushie_designer plushie_print plushie_osd glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB)

@@ -1,0 +1,691 @@
+// plushie-gui: the interactive designer (docs/ops/designer.md). The window is a thin shell: GLFW input
+// becomes designer::InputEvents for the Controller, the Session runs operations on a worker thread, and
+// each frame draws the live or committed model (OpenSubdiv-smoothed) beside its 2D pattern.
+//
+//   plushie-gui [DESIGN.json] [--replay EVENTS.json] [--screenshot OUT.png] [--save OUT.json]
+//               [--export DIR] [--frame-stats OUT.json] [--size WxH] [--recovery FILE]
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.hpp"
+#include "engine/io/export.hpp"
+#include "engine/print/print.hpp"
+#include "frontends/designer/controller.hpp"
+#include "frontends/designer/replay.hpp"
+#include "frontends/glfw/renderer.hpp"
+#include "frontends/glfw/subdivision.hpp"
+#include "ops/registry.hpp"
+
+using namespace plushie;
+using namespace plushie::designer;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Args {
+  std::string design, replay, screenshot, save, export_dir, frame_stats, recovery;
+  double edge_length = 0.0;
+  int width = 1280, height = 720;
+  bool size_given = false;
+};
+
+const char* kUsage =
+    "usage: plushie-gui [DESIGN.json] [--replay EVENTS.json] [--screenshot OUT.png] [--save OUT.json]\n"
+    "                   [--export DIR] [--frame-stats OUT.json] [--size WxH] [--recovery FILE]\n"
+    "                   [--edge-length CM]\n";
+
+const char* kHelp =
+    "Sketch in the 3D view (left):\n"
+    "  closed stroke on the empty canvas   create a model\n"
+    "  stroke across the model             cut (not available yet)\n"
+    "  stroke from the model to the model  add a part (not available yet)\n"
+    "  drag near a seam, off the model     pull the seam (not available yet)\n"
+    "Mouse: right drag orbit, middle or shift+right drag pan, wheel zoom\n"
+    "2D pattern view (right): left drag moves a piece, right drag pans, wheel zooms\n"
+    "Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Esc cancel,\n"
+    "      0-3 subdivision level, C connector lines, F frame the model, F1 or H this help";
+
+// Patch colours (the paper's pastel cloth).
+const float kPalette[][3] = {{0.95f, 0.72f, 0.55f}, {0.62f, 0.78f, 0.95f}, {0.70f, 0.90f, 0.62f}, {0.96f, 0.86f, 0.50f},
+                             {0.85f, 0.68f, 0.93f}, {0.95f, 0.62f, 0.70f}, {0.60f, 0.88f, 0.86f}};
+
+struct App {
+  GLFWwindow* window = nullptr;
+  OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Camera camera;
+  Session session{doc, registry};
+  Controller ctl{doc, session, camera, registry};
+  gui::Renderer renderer;
+  gui::DisplaySurface surface;
+  std::deque<InputEvent> events;
+  double split = 0.62;  // 3D view's share of the width
+  // 2D view
+  Eigen::Vector2d view2d_center{0, 0};
+  double view2d_scale = 8.0;  // px per cm
+  std::vector<Eigen::Vector2d> piece_offset;  // per patch index
+  uint64_t laid_out_revision = ~0ull;
+  int dragging_piece = -1;
+  uint64_t seen_revision = 0;
+  bool framed = true;  // false: bring the model into view at the next change (after open)
+  std::string save_box = "design.json";
+  std::filesystem::path recovery;
+  bool offer_recovery = false;
+  bool replaying = false;
+  std::vector<double> frame_ms;
+  std::vector<bool> frame_busy;
+  GLFWcursor* hand = nullptr;
+  bool hand_on = false;
+};
+
+App* g_app = nullptr;
+
+int mods_of(int glfw_mods) {
+  return ((glfw_mods & GLFW_MOD_SHIFT) ? kModShift : 0) | ((glfw_mods & GLFW_MOD_CONTROL) ? kModCtrl : 0);
+}
+
+void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
+  ImGui_ImplGlfw_MouseButtonCallback(w, button, action, mods);
+  if (g_app->replaying) return;
+  double x, y;
+  glfwGetCursorPos(w, &x, &y);
+  InputEvent e;
+  e.type = action == GLFW_PRESS ? InputEvent::Type::Down : InputEvent::Type::Up;
+  e.pos = {x, y};
+  e.button = button == GLFW_MOUSE_BUTTON_RIGHT ? MouseButton::Right
+             : button == GLFW_MOUSE_BUTTON_MIDDLE ? MouseButton::Middle : MouseButton::Left;
+  e.mods = mods_of(mods);
+  if (e.type == InputEvent::Type::Down && ImGui::GetIO().WantCaptureMouse) return;
+  g_app->events.push_back(e);
+}
+
+void on_cursor(GLFWwindow* w, double x, double y) {
+  if (g_app->replaying) return;
+  InputEvent e;
+  e.type = InputEvent::Type::Move;
+  e.pos = {x, y};
+  g_app->events.push_back(e);
+}
+
+void on_scroll(GLFWwindow* w, double dx, double dy) {
+  ImGui_ImplGlfw_ScrollCallback(w, dx, dy);
+  if (g_app->replaying || ImGui::GetIO().WantCaptureMouse) return;
+  double x, y;
+  glfwGetCursorPos(w, &x, &y);
+  InputEvent e;
+  e.type = InputEvent::Type::Scroll;
+  e.pos = {x, y};
+  e.scroll = dy;
+  g_app->events.push_back(e);
+}
+
+void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
+  ImGui_ImplGlfw_KeyCallback(w, key, scancode, action, mods);
+  if (g_app->replaying || action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
+  InputEvent e;
+  e.type = InputEvent::Type::Key;
+  e.key = key;  // GLFW's printable key codes are the upper-case ASCII codes, as designer's are
+  e.mods = mods_of(mods);
+  g_app->events.push_back(e);
+}
+
+std::vector<float> face_colors(const Model& m, int32_t faces) {
+  std::vector<float> rgb;
+  rgb.reserve(3 * static_cast<size_t>(faces));
+  for (size_t pi = 0; pi < m.pattern.patches.size(); ++pi) {
+    const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
+    for (size_t t = 0; t < m.pattern.patches[pi].triangles().size(); ++t) rgb.insert(rgb.end(), {c[0], c[1], c[2]});
+  }
+  rgb.resize(3 * static_cast<size_t>(faces), 0.8f);
+  return rgb;
+}
+
+void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
+  auto live = a.session.live();
+  const Model& doc_model = a.doc.model();
+  const SimMesh& mesh = live ? live->mesh : doc_model.mesh;
+  const Eigen::Vector3d origin = live ? live->origin : doc_model.origin;
+  glViewport(int(vp.x * fb_scale), int(fb_h - (vp.y + vp.height) * fb_scale), int(vp.width * fb_scale),
+             int(vp.height * fb_scale));
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(int(vp.x * fb_scale), int(fb_h - (vp.y + vp.height) * fb_scale), int(vp.width * fb_scale),
+            int(vp.height * fb_scale));
+  glClearColor(0.97f, 0.96f, 0.93f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+  if (mesh.num_faces() == 0) return;
+  a.surface.update(mesh, origin, a.ctl.subdivision);
+  const Eigen::Matrix4f clip = a.camera.clip_matrix(vp);
+  const Eigen::Matrix3f view_t = a.camera.view.basis().transpose().cast<float>();
+  // The live shape of a create has the patches of the model being made; colour by the committed pattern
+  // when the face counts agree, else one colour.
+  std::vector<float> rgb = live && live->mesh.num_faces() != doc_model.mesh.num_faces()
+                               ? std::vector<float>(3 * static_cast<size_t>(mesh.num_faces()), 0.95f)
+                               : face_colors(doc_model, mesh.num_faces());
+  if (live && live->mesh.num_faces() != doc_model.mesh.num_faces())
+    for (size_t i = 0; i < rgb.size(); i += 3) rgb[i + 1] = 0.72f, rgb[i + 2] = 0.55f;
+  a.renderer.draw_surface(a.surface, rgb, clip, view_t);
+  // Seams along the smoothed surface (the committed pattern's seams, when it matches what is drawn).
+  if (!live || live->mesh.num_faces() == doc_model.mesh.num_faces()) {
+    std::vector<float> lines;
+    const auto& pos = a.surface.positions();
+    for (const Seam& seam : doc_model.pattern.seams) {
+      const Patch& p = doc_model.pattern.patch(seam.sides[0].patch);
+      std::vector<int32_t> chain;
+      for (int32_t i : seam.sides[0].vertices) chain.push_back(p.vertex3d(i));
+      const auto fine = a.surface.refine_chain(chain);
+      for (size_t i = 0; i + 1 < fine.size(); ++i)
+        for (uint32_t v : {fine[i], fine[i + 1]}) lines.insert(lines.end(), {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]});
+    }
+    glLineWidth(2.0f);
+    a.renderer.draw_lines(lines, {0.35f, 0.22f, 0.15f}, clip);
+  }
+}
+
+// The 2D pattern view, drawn with ImGui's draw list: pieces side by side (left drag moves one), seam
+// numbers on both sides, and the connector lines of Figure 8.
+void draw_2d(App& a, const Viewport& vp) {
+  const Model& m = a.doc.model();
+  ImGui::SetNextWindowPos(ImVec2(float(vp.x), float(vp.y)));
+  ImGui::SetNextWindowSize(ImVec2(float(vp.width), float(vp.height)));
+  ImGui::Begin("pattern", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                   ImGuiWindowFlags_NoScrollWithMouse);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(ImVec2(float(vp.x), float(vp.y)), ImVec2(float(vp.x + vp.width), float(vp.y + vp.height)),
+                    IM_COL32(255, 255, 252, 255));
+  const auto& patches = m.pattern.patches;
+  if (a.laid_out_revision != a.doc.revision() && a.piece_offset.size() != patches.size()) {
+    // Automatic layout: pieces in a row, left to right, with a 2 cm gap.
+    a.piece_offset.clear();
+    double x = 0.0;
+    for (const Patch& p : patches) {
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (const auto& uv : p.all_uv()) lo = lo.cwiseMin(uv), hi = hi.cwiseMax(uv);
+      a.piece_offset.push_back(Eigen::Vector2d(x - lo.x(), -lo.y()));
+      x += (hi.x() - lo.x()) + 2.0;
+    }
+    double h = 1.0;
+    for (const Patch& p : patches)
+      for (const auto& uv : p.all_uv()) h = std::max(h, uv.y());
+    if (x > 0) {
+      a.view2d_center = {0.5 * (x - 2.0), 0.5 * h};
+      a.view2d_scale = 0.85 * std::min(vp.width / std::max(x, 1.0), vp.height / h);
+    }
+  }
+  a.laid_out_revision = a.doc.revision();
+  auto to_screen = [&](size_t pi, const Eigen::Vector2d& uv) {
+    const Eigen::Vector2d q = uv + (pi < a.piece_offset.size() ? a.piece_offset[pi] : Eigen::Vector2d::Zero());
+    return ImVec2(float(vp.x + 0.5 * vp.width + (q.x() - a.view2d_center.x()) * a.view2d_scale),
+                  float(vp.y + 0.5 * vp.height - (q.y() - a.view2d_center.y()) * a.view2d_scale));
+  };
+  for (size_t pi = 0; pi < patches.size(); ++pi) {
+    const Patch& p = patches[pi];
+    const auto uv = p.all_uv();
+    const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
+    const ImU32 fill = IM_COL32(int(255 * c[0]), int(255 * c[1]), int(255 * c[2]), 255);
+    for (const auto& t : p.triangles()) dl->AddTriangleFilled(to_screen(pi, uv[t[0]]), to_screen(pi, uv[t[1]]), to_screen(pi, uv[t[2]]), fill);
+    for (const auto& loop : p.boundary_loops()) {
+      std::vector<ImVec2> pts;
+      for (int32_t i : loop) pts.push_back(to_screen(pi, uv[i]));
+      dl->AddPolyline(pts.data(), int(pts.size()), IM_COL32(90, 60, 40, 255), ImDrawFlags_Closed, 2.0f);
+    }
+    const auto lo = to_screen(pi, uv.empty() ? Eigen::Vector2d::Zero() : uv[0]);
+    (void)lo;
+  }
+  // Seam numbers at the middle of each side; connectors between the two sides.
+  auto index_of = [&](int32_t id) {
+    for (size_t i = 0; i < patches.size(); ++i)
+      if (patches[i].id == id) return i;
+    return size_t(0);
+  };
+  for (const Seam& seam : m.pattern.seams) {
+    ImVec2 mid[2];
+    for (int s = 0; s < 2; ++s) {
+      const size_t pi = index_of(seam.sides[s].patch);
+      const auto& vs = seam.sides[s].vertices;
+      mid[s] = to_screen(pi, patches[pi].uv(vs[vs.size() / 2]));
+      const std::string label = std::to_string(seam.id);
+      dl->AddText(ImVec2(mid[s].x + 4, mid[s].y - 8), IM_COL32(40, 40, 40, 255), label.c_str());
+    }
+    if (a.ctl.connectors) dl->AddLine(mid[0], mid[1], IM_COL32(200, 60, 60, 200), 1.5f);
+  }
+  if (patches.empty()) dl->AddText(ImVec2(float(vp.x + 12), float(vp.y + 12)), IM_COL32(120, 120, 120, 255), "2D pattern");
+  // Interaction: wheel zoom, right drag pan, left drag moves the piece under the cursor.
+  if (ImGui::IsWindowHovered()) {
+    ImGuiIO& io = ImGui::GetIO();
+    if (io.MouseWheel != 0) a.view2d_scale *= std::pow(1.15, io.MouseWheel);
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Right))
+      a.view2d_center -= Eigen::Vector2d(io.MouseDelta.x, -io.MouseDelta.y) / a.view2d_scale;
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+      a.dragging_piece = -1;
+      for (size_t pi = 0; pi < patches.size() && a.dragging_piece < 0; ++pi) {
+        const auto uv = patches[pi].all_uv();
+        for (const auto& t : patches[pi].triangles()) {
+          const ImVec2 p0 = to_screen(pi, uv[t[0]]), p1 = to_screen(pi, uv[t[1]]), p2 = to_screen(pi, uv[t[2]]);
+          auto side = [&](ImVec2 u, ImVec2 v) { return (v.x - u.x) * (io.MousePos.y - u.y) - (v.y - u.y) * (io.MousePos.x - u.x); };
+          const float d1 = side(p0, p1), d2 = side(p1, p2), d3 = side(p2, p0);
+          if ((d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0)) {
+            a.dragging_piece = int(pi);
+            break;
+          }
+        }
+      }
+    }
+  }
+  if (a.dragging_piece >= 0 && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+    const ImGuiIO& io = ImGui::GetIO();
+    a.piece_offset[a.dragging_piece] += Eigen::Vector2d(io.MouseDelta.x, -io.MouseDelta.y) / a.view2d_scale;
+  }
+  if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) a.dragging_piece = -1;
+  ImGui::End();
+}
+
+void draw_toolbar(App& a, int width) {
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(float(width), float(kToolbarHeight)));
+  ImGui::Begin("toolbar", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
+  const bool busy = a.session.busy();
+  ImGui::BeginDisabled(!a.doc.can_undo() && !busy);
+  if (ImGui::Button("Undo")) a.ctl.undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!a.doc.can_redo());
+  if (ImGui::Button("Redo")) a.ctl.redo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(160);
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%s", a.save_box.c_str());
+  if (ImGui::InputText("##file", buf, sizeof buf)) a.save_box = buf;
+  ImGui::SameLine();
+  if (ImGui::Button("Save")) a.ctl.save(a.save_box);
+  ImGui::SameLine();
+  if (ImGui::Button("Open")) {
+    try {
+      a.session.cancel_all();
+      a.session.poll();
+      a.doc.replace(open_design(a.save_box, a.registry, {}));
+      a.doc.path = a.save_box;
+      a.framed = false;
+      a.ctl.set_status("Opened " + a.save_box + ".");
+    } catch (const std::exception& e) {
+      a.ctl.set_status(e.what());
+    }
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(a.doc.empty());
+  if (ImGui::Button("Export")) {
+    try {
+      const std::filesystem::path dir = std::filesystem::path(a.save_box).replace_extension("");
+      std::filesystem::create_directories(dir);
+      const auto job = print::make_print_job(a.doc.model(), print::PrintOptions{}, dir.filename().string());
+      write_outputs(dir, a.doc.model(), a.doc.state().reports, print::printable_files(job));
+      a.ctl.set_status("Exported model.obj, pattern.json and pattern.pdf to " + dir.string() + "/.");
+    } catch (const std::exception& e) {
+      a.ctl.set_status(e.what());
+    }
+  }
+  ImGui::EndDisabled();
+  // Gestures: the ones whose operation has not landed are shown disabled.
+  for (GestureKind k : {GestureKind::Cut, GestureKind::Part, GestureKind::Pull}) {
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!gesture_available(k, a.registry));
+    ImGui::SmallButton(gesture_name(k));
+    ImGui::EndDisabled();
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(true);
+  ImGui::SmallButton("seam mode");
+  ImGui::SameLine();
+  ImGui::SmallButton("erase mode");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  ImGui::SliderInt("smooth", &a.ctl.subdivision, 0, 3);
+  ImGui::SameLine();
+  ImGui::Checkbox("connectors", &a.ctl.connectors);
+  ImGui::SameLine();
+  if (ImGui::Button("?")) a.ctl.show_help = !a.ctl.show_help;
+  ImGui::End();
+}
+
+void draw_status(App& a, int width, int height) {
+  ImGui::SetNextWindowPos(ImVec2(0, float(height - kStatusHeight)));
+  ImGui::SetNextWindowSize(ImVec2(float(width), float(kStatusHeight)));
+  ImGui::Begin("status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
+  if (auto live = a.session.live()) {
+    ImGui::Text("%s: %s, fit iteration %d, %lld cycles, fit error %.3f cm    (Esc cancels)", live->op.c_str(),
+                live->progress.at_equilibrium ? "fitting" : "inflating", live->progress.fit_iterations,
+                static_cast<long long>(live->progress.cycles), live->progress.error_mean);
+  } else {
+    const Model& m = a.doc.model();
+    ImGui::Text("%s    %d vertices, %zu pieces", a.ctl.status().c_str(), m.mesh.num_vertices(), m.pattern.patches.size());
+  }
+  ImGui::End();
+}
+
+void draw_overlays(App& a, const Viewport& vp) {
+  ImDrawList* fg = ImGui::GetForegroundDrawList();
+  const auto& s = a.ctl.stroke();
+  if (s.size() > 1) {
+    std::vector<ImVec2> pts;
+    for (const auto& p : s) pts.push_back(ImVec2(float(p.x()), float(p.y())));
+    fg->AddPolyline(pts.data(), int(pts.size()), IM_COL32(40, 40, 40, 255), 0, 2.5f);
+  }
+  if (a.doc.empty() && !a.session.busy() && s.empty())
+    fg->AddText(ImVec2(float(vp.x + 16), float(vp.y + 16)), IM_COL32(110, 110, 110, 255),
+                "Draw the outline of your toy (press F1 for help)");
+  if (a.ctl.show_help) {
+    ImGui::SetNextWindowPos(ImVec2(float(vp.x + 20), float(vp.y + 40)));
+    ImGui::Begin("Gestures and keys", &a.ctl.show_help, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
+    ImGui::TextUnformatted(kHelp);
+    ImGui::End();
+  }
+  if (a.offer_recovery) {
+    ImGui::OpenPopup("Recover");
+    if (ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::Text("Plushie stopped without saving last time. Restore that design?");
+      if (ImGui::Button("Restore")) {
+        try {
+          a.doc.replace(open_design(a.recovery, a.registry, {}));
+          a.doc.dirty = true;
+          a.framed = false;
+          a.ctl.set_status("Restored the design from the last session.");
+        } catch (const std::exception& e) {
+          a.ctl.set_status(std::string("could not restore: ") + e.what());
+        }
+        a.offer_recovery = false;
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Discard")) {
+        clear_recovery(a.recovery);
+        a.offer_recovery = false;
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::EndPopup();
+    }
+  }
+}
+
+bool write_screenshot(GLFWwindow* w, const std::string& path) {
+  int fw, fh;
+  glfwGetFramebufferSize(w, &fw, &fh);
+  std::vector<unsigned char> px(static_cast<size_t>(fw) * fh * 4), flipped(px.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, fw, fh, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
+  for (int y = 0; y < fh; ++y)
+    std::memcpy(&flipped[static_cast<size_t>(y) * fw * 4], &px[static_cast<size_t>(fh - 1 - y) * fw * 4], static_cast<size_t>(fw) * 4);
+  return stbi_write_png(path.c_str(), fw, fh, 4, flipped.data(), fw * 4) != 0;
+}
+
+bool parse_args(int argc, char** argv, Args& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](std::string& out) {
+      if (i + 1 >= argc) throw std::runtime_error(s + " needs a value");
+      out = argv[++i];
+    };
+    if (s == "--help" || s == "-h") {
+      std::cout << kUsage;
+      return false;
+    } else if (s == "--replay") value(a.replay);
+    else if (s == "--screenshot") value(a.screenshot);
+    else if (s == "--save") value(a.save);
+    else if (s == "--export") value(a.export_dir);
+    else if (s == "--frame-stats") value(a.frame_stats);
+    else if (s == "--recovery") value(a.recovery);
+    else if (s == "--edge-length") {
+      std::string v;
+      value(v);
+      char* end = nullptr;
+      a.edge_length = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end || !(a.edge_length >= 0.01 && a.edge_length <= 100))
+        throw std::runtime_error("--edge-length needs a length in cm from 0.01 to 100, not \"" + v + "\"");
+    }
+    else if (s == "--size") {
+      std::string v;
+      value(v);
+      if (std::sscanf(v.c_str(), "%dx%d", &a.width, &a.height) != 2 || a.width < 64 || a.height < 64 || a.width > 8192 ||
+          a.height > 8192)
+        throw std::runtime_error("--size needs WxH in pixels, 64 to 8192, not \"" + v + "\"");
+      a.size_given = true;
+    } else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
+    else if (a.design.empty()) a.design = s;
+    else throw std::runtime_error("more than one design file given");
+  }
+  return true;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+void write_frame_stats(const App& a, const std::string& path, int vertices) {
+  std::vector<double> busy, idle;
+  for (size_t i = 0; i < a.frame_ms.size(); ++i) (a.frame_busy[i] ? busy : idle).push_back(a.frame_ms[i]);
+  auto obj = [](const std::vector<double>& v) {
+    const double mean = v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    return nlohmann::json{{"frames", v.size()}, {"mean_ms", mean}, {"p50_ms", percentile(v, 0.5)},
+                          {"p95_ms", percentile(v, 0.95)}, {"max_ms", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}};
+  };
+  std::ofstream(path) << nlohmann::json{{"vertices", vertices}, {"while_solving", obj(busy)}, {"idle", obj(idle)}}.dump(2) << '\n';
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  ReplayScript script;
+  try {
+    if (!parse_args(argc, argv, args)) return 0;
+    if (!args.replay.empty()) {
+      script = load_replay(args.replay);
+      if (!args.size_given) args.width = script.width, args.height = script.height;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "plushie-gui: " << e.what() << '\n' << kUsage;
+    return 2;
+  }
+  glfwSetErrorCallback([](int, const char* what) { std::cerr << "plushie-gui: GLFW: " << what << '\n'; });
+  if (!glfwInit()) {
+    std::cerr << "plushie-gui: cannot open a window (no display? run it under xvfb-run for off-screen use)\n";
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, args.replay.empty() ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_SAMPLES, 4);
+  GLFWwindow* window = glfwCreateWindow(args.width, args.height, "Plushie", nullptr, nullptr);
+  if (!window) {
+    std::cerr << "plushie-gui: cannot create an OpenGL 3.3 window\n";
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(args.replay.empty() ? 1 : 0);
+  int status = 0;
+  {
+    App a;
+    g_app = &a;
+    a.window = window;
+    a.replaying = !args.replay.empty();
+    a.hand = glfwCreateStandardCursor(GLFW_HAND_CURSOR);
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui::StyleColorsLight();
+    ImGui_ImplGlfw_InitForOpenGL(window, false);
+    ImGui_ImplOpenGL3_Init("#version 330");
+    glfwSetMouseButtonCallback(window, on_mouse_button);
+    glfwSetCursorPosCallback(window, on_cursor);
+    glfwSetScrollCallback(window, on_scroll);
+    glfwSetKeyCallback(window, on_key);
+    glfwSetCharCallback(window, ImGui_ImplGlfw_CharCallback);
+    std::string gl_error;
+    if (!a.renderer.init(gl_error)) {
+      std::cerr << "plushie-gui: " << gl_error << '\n';
+      status = 1;
+    }
+    if (args.edge_length > 0) a.doc.set_edge_length(args.edge_length);
+    a.recovery = args.recovery.empty() ? default_recovery_path() : std::filesystem::path(args.recovery);
+    if (!a.replaying && std::filesystem::exists(a.recovery)) a.offer_recovery = true;
+    if (!args.design.empty() && status == 0) {
+      try {
+        a.doc.replace(open_design(args.design, a.registry, {}));
+        a.doc.path = args.design;
+        a.save_box = args.design;
+        a.framed = false;
+      } catch (const std::exception& e) {
+        std::cerr << "plushie-gui: " << e.what() << '\n';
+        status = 2;
+      }
+    }
+    size_t step = 0;
+    int frames_left = 0;
+    while (status == 0 && !glfwWindowShouldClose(window)) {
+      const auto t0 = Clock::now();
+      glfwPollEvents();
+      int ww, wh, fw, fh;
+      glfwGetWindowSize(window, &ww, &wh);
+      glfwGetFramebufferSize(window, &fw, &fh);
+      const double fb_scale = ww > 0 ? double(fw) / ww : 1.0;
+      const int split_x = int(a.split * ww);
+      a.ctl.view3d = layout_view3d(ww, wh, a.split);
+      const Viewport view2d{split_x, kToolbarHeight, std::max(1, ww - split_x), a.ctl.view3d.height};
+      std::string screenshot_now;
+      if (a.replaying) {
+        // Feed recorded steps until one needs frames to pass.
+        while (frames_left == 0 && step < script.steps.size()) {
+          const ReplayStep& st = script.steps[step];
+          if (st.kind == ReplayStep::Kind::Input) a.events.push_back(st.event);
+          else if (st.kind == ReplayStep::Kind::Wait) {
+            if (a.session.busy()) break;  // keep drawing the inflation until it is done
+          } else if (st.kind == ReplayStep::Kind::Frames) frames_left = st.frames;
+          else if (st.kind == ReplayStep::Kind::Screenshot) {
+            screenshot_now = st.path;
+            ++step;
+            break;
+          }
+          ++step;
+        }
+        if (frames_left > 0) --frames_left;
+        if (step >= script.steps.size() && frames_left == 0 && !a.session.busy() && screenshot_now.empty()) {
+          glfwSetWindowShouldClose(window, GLFW_TRUE);
+        }
+      }
+      bool moved = false;
+      Eigen::Vector2d cursor;
+      while (!a.events.empty()) {
+        const InputEvent e = a.events.front();
+        a.events.pop_front();
+        if (e.type == InputEvent::Type::Move) moved = true, cursor = e.pos;
+        a.ctl.handle(e);
+      }
+      for (const auto& line : a.session.poll()) a.ctl.set_status(line);
+      if (a.doc.revision() != a.seen_revision) {
+        a.seen_revision = a.doc.revision();
+        if (!a.replaying) {
+          try {
+            write_recovery(a.doc, a.recovery);
+          } catch (const std::exception& e) {
+            a.ctl.set_status(std::string("autosave failed: ") + e.what());
+          }
+        }
+        // A model drawn here stays where it was drawn; an opened one is brought into view.
+        if (!a.framed && !a.doc.empty()) a.camera.frame(a.doc.model(), a.ctl.view3d);
+        a.framed = true;
+        a.piece_offset.clear();
+      }
+      if (moved && !a.replaying) {
+        const bool on = a.ctl.over_seam(cursor);
+        if (on != a.hand_on) glfwSetCursor(window, on ? a.hand : nullptr), a.hand_on = on;
+      }
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      draw_toolbar(a, ww);
+      draw_2d(a, view2d);
+      draw_status(a, ww, wh);
+      draw_overlays(a, a.ctl.view3d);
+      ImGui::Render();
+      glViewport(0, 0, fw, fh);
+      glClearColor(0.9f, 0.9f, 0.9f, 1.0f);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      draw_3d(a, a.ctl.view3d, fh, fb_scale);
+      glViewport(0, 0, fw, fh);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (!screenshot_now.empty() && !write_screenshot(window, screenshot_now)) {
+        std::cerr << "plushie-gui: cannot write " << screenshot_now << '\n';
+        status = 1;
+      }
+      glfwSwapBuffers(window);
+      a.frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      a.frame_busy.push_back(a.session.busy());
+      if (a.replaying && glfwWindowShouldClose(window) && !args.screenshot.empty()) {
+        // The final frame, drawn once more into the back buffer for the file.
+        glViewport(0, 0, fw, fh);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        draw_3d(a, a.ctl.view3d, fh, fb_scale);
+        glViewport(0, 0, fw, fh);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (!write_screenshot(window, args.screenshot)) {
+          std::cerr << "plushie-gui: cannot write " << args.screenshot << '\n';
+          status = 1;
+        }
+      }
+    }
+    if (status == 0 && a.replaying) {
+      std::cerr << "plushie-gui: replayed " << script.steps.size() << " steps in " << a.frame_ms.size() << " frames; "
+                << a.ctl.status() << '\n';
+      if (!args.save.empty() && !a.ctl.save(args.save)) {
+        std::cerr << "plushie-gui: " << a.ctl.status() << '\n';
+        status = 2;
+      }
+      if (!args.export_dir.empty() && status == 0) {
+        try {
+          const auto job = print::make_print_job(a.doc.model(), print::PrintOptions{}, "design");
+          write_outputs(args.export_dir, a.doc.model(), a.doc.state().reports, print::printable_files(job));
+        } catch (const std::exception& e) {
+          std::cerr << "plushie-gui: export: " << e.what() << '\n';
+          status = 1;
+        }
+      }
+    }
+    if (!args.frame_stats.empty()) write_frame_stats(a, args.frame_stats, a.doc.model().mesh.num_vertices());
+    if (status == 0 && !a.replaying && !a.doc.dirty) clear_recovery(a.recovery);
+    if (status == 0 && !a.replaying && a.doc.dirty) clear_recovery(a.recovery);  // a clean exit: nothing to recover
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyCursor(a.hand);
+    g_app = nullptr;
+  }
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return status;
+}

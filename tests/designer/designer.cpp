@@ -1,0 +1,250 @@
+// The designer's logic without a window: gestures, camera, document history, the worker session, the
+// input mapping and recorded replays.
+#include <doctest/doctest.h>
+
+#include <thread>
+
+#include "engine/core/error.hpp"
+#include "engine/io/design.hpp"
+#include "frontends/designer/controller.hpp"
+#include "frontends/designer/replay.hpp"
+#include "ops/registry.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+using namespace plushie::designer;
+
+namespace {
+
+std::vector<Eigen::Vector2d> screen_circle(double cx, double cy, double r, int n, double open_deg = 0) {
+  std::vector<Eigen::Vector2d> s;
+  for (int i = 0; i <= n; ++i) {
+    const double a = (2 * std::numbers::pi - open_deg * std::numbers::pi / 180) * i / n;
+    s.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
+  }
+  return s;
+}
+
+std::vector<Eigen::Vector2d> line(Eigen::Vector2d a, Eigen::Vector2d b, int n) {
+  std::vector<Eigen::Vector2d> s;
+  for (int i = 0; i <= n; ++i) s.push_back(a + (b - a) * (double(i) / n));
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("strokes are classified by where they start and end, as in the paper") {
+  const auto closed = screen_circle(100, 100, 50, 40);
+  CHECK(classify_stroke(closed, std::vector<bool>(closed.size(), false), true).kind == GestureKind::Create);
+  const auto open = screen_circle(100, 100, 50, 40, 120);  // a third of the outline missing
+  const Gesture g = classify_stroke(open, std::vector<bool>(open.size(), false), true);
+  CHECK(g.kind == GestureKind::None);
+  CHECK(g.why.find("closed") != std::string::npos);
+
+  const auto across = line({0, 0}, {200, 0}, 20);
+  std::vector<bool> on(across.size(), false);
+  for (size_t i = 5; i < 15; ++i) on[i] = true;
+  CHECK(classify_stroke(across, on, false).kind == GestureKind::Cut);
+  std::vector<bool> ends_on(across.size(), true);
+  CHECK(classify_stroke(across, ends_on, false).kind == GestureKind::Part);
+  std::vector<bool> half(across.size(), false);
+  for (size_t i = 10; i < half.size(); ++i) half[i] = true;
+  CHECK(classify_stroke(across, half, false).kind == GestureKind::None);
+  CHECK(classify_stroke(across, std::vector<bool>(across.size(), false), false).kind == GestureKind::None);
+  CHECK(classify_stroke(line({0, 0}, {3, 0}, 3), std::vector<bool>(4, false), true).kind == GestureKind::None);
+
+  CHECK(distance_to_polylines({5, 3}, {{{0, 0}, {10, 0}}}) == doctest::Approx(3.0));
+  CHECK(std::isinf(distance_to_polylines({5, 3}, {})));
+}
+
+TEST_CASE("the camera maps screen pixels to the view plane and back, and zooms about the cursor") {
+  Camera cam;
+  cam.view.yaw_deg = 30;
+  cam.view.pitch_deg = 20;
+  cam.center = {1.5, -2.0};
+  const Viewport vp{10, 40, 800, 600};
+  const Eigen::Vector2d px(123, 456);
+  const Eigen::Vector2d xy = cam.to_view_plane(px, vp);
+  CHECK((cam.view_plane_to_screen(xy, vp) - px).norm() < 1e-9);
+  // A world point on the view plane projects back to the same pixel.
+  CHECK((cam.project(cam.view.to_world(xy.x(), xy.y(), 3.0), vp) - px).norm() < 1e-9);
+  // The GL matrix agrees with project(): clip (-1..1) of the viewport.
+  const Eigen::Vector3d w = cam.view.to_world(xy.x(), xy.y(), 0.0);
+  const Eigen::Vector4f c = cam.clip_matrix(vp) * Eigen::Vector4f(float(w.x()), float(w.y()), float(w.z()), 1.0f);
+  CHECK(vp.x + (c.x() + 1) * 0.5 * vp.width == doctest::Approx(px.x()).epsilon(1e-4));
+  CHECK(vp.y + (1 - c.y()) * 0.5 * vp.height == doctest::Approx(px.y()).epsilon(1e-4));
+  cam.zoom(1.7, px, vp);
+  CHECK((cam.to_view_plane(px, vp) - xy).norm() < 1e-9);
+  cam.orbit(0, 1000);
+  CHECK(cam.view.pitch_deg == doctest::Approx(89.0));
+}
+
+TEST_CASE("the document's undo and redo restore whole states, and save writes a design that replays") {
+  test::TempDir dir;
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  CHECK(doc.empty());
+  CHECK_THROWS_AS(doc.save(dir.path / "empty.json"), std::runtime_error);
+  CHECK_FALSE(std::filesystem::exists(dir.path / "empty.json"));
+
+  nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) op["stroke"].push_back({p.x(), p.y()});
+  Model m;
+  m.edge_length = 0.9;
+  const OpReport rep = run_design_op(m, op, 0, registry, {});
+  doc.commit(op, m, rep);
+  CHECK_FALSE(doc.empty());
+  CHECK(doc.can_undo());
+  const auto r1 = doc.revision();
+  CHECK(doc.undo());
+  CHECK(doc.empty());
+  CHECK(doc.model().mesh.num_vertices() == 0);
+  CHECK_FALSE(doc.undo());
+  CHECK(doc.redo());
+  CHECK(doc.revision() > r1);
+  CHECK(doc.model().mesh.x == m.mesh.x);
+  CHECK_FALSE(doc.redo());
+
+  const auto file = dir.path / "pillow.json";
+  doc.save(file);
+  const Design back = load_design_file(file.string());
+  REQUIRE(back.ops.size() == 1);
+  CHECK(back.ops[0] == op);  // numbers round-trip exactly
+  // A failed save (no such folder) leaves nothing behind and throws with the path.
+  CHECK_THROWS_WITH_AS(doc.save(dir.path / "missing" / "x.json"), doctest::Contains("x.json"), std::runtime_error);
+  // Opening a bad file throws with its name and leaves the document as it was.
+  std::ofstream(dir.path / "bad.json") << R"({"plushie": 1, "ops": [{"op": "create", "stroke": [[0, 0]]}]})";
+  CHECK_THROWS_WITH_AS(open_design(dir.path / "bad.json", registry, {}), doctest::Contains("bad.json: op 0 (create)"),
+                       InputError);
+  CHECK(doc.state().design.ops.size() == 1);
+}
+
+TEST_CASE("the recovery file holds the design and is removed on a clean exit") {
+  test::TempDir dir;
+  const auto path = dir.path / "state" / "recovery.json";
+  Document doc;
+  write_recovery(doc, path);  // nothing to recover
+  CHECK_FALSE(std::filesystem::exists(path));
+  nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(5.0, 40)) op["stroke"].push_back({p.x(), p.y()});
+  doc.commit(op, Model{}, OpReport{});
+  write_recovery(doc, path);
+  REQUIRE(std::filesystem::exists(path));
+  CHECK(load_design_file(path.string()).ops[0] == op);
+  clear_recovery(path);
+  CHECK_FALSE(std::filesystem::exists(path));
+}
+
+TEST_CASE("the session runs gestures on a worker, publishes the inflating shape, and commits on poll") {
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Camera cam;
+  Session session(doc, registry);
+  Controller ctl(doc, session, cam, registry);
+  ctl.view3d = {0, 0, 800, 600};
+  std::vector<InputEvent> evs;
+  const auto stroke = screen_circle(400, 300, 100, 60);
+  for (size_t i = 0; i < stroke.size(); ++i) {
+    InputEvent e;
+    e.type = i == 0 ? InputEvent::Type::Down : (i + 1 == stroke.size() ? InputEvent::Type::Up : InputEvent::Type::Move);
+    e.pos = stroke[i];
+    ctl.handle(e);
+  }
+  CHECK(ctl.last_gesture == GestureKind::Create);
+  CHECK(session.busy());
+  bool saw_live = false;
+  for (int i = 0; i < 2000 && session.busy(); ++i) {
+    if (auto live = session.live()) saw_live = saw_live || live->mesh.num_vertices() > 0;
+    const auto lines = session.poll();
+    if (!lines.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  session.wait_idle();
+  CHECK(saw_live);
+  REQUIRE_FALSE(doc.empty());
+  CHECK(doc.state().design.ops[0]["op"] == "create");
+  // The stroke went in as view-plane cm: a 100 px radius at 0.06 cm per pixel is a 6 cm silhouette.
+  const auto& pts = doc.state().design.ops[0]["stroke"];
+  CHECK(std::hypot(pts[0][0].get<double>(), pts[0][1].get<double>()) == doctest::Approx(6.0).epsilon(0.01));
+  CHECK(ctl.over_model({400, 300}));
+  CHECK_FALSE(ctl.over_model({20, 20}));
+
+  // A stroke across the model is a cut, which has no operation yet: said, not faked.
+  const auto cut = line({100, 300}, {700, 300}, 40);
+  ctl.finish_stroke(cut);
+  CHECK(ctl.last_gesture == GestureKind::Cut);
+  CHECK(ctl.status().find("not available") != std::string::npos);
+  CHECK_FALSE(session.busy());
+  ctl.finish_stroke(line({380, 300}, {420, 310}, 10));
+  CHECK(ctl.last_gesture == GestureKind::Part);
+
+  InputEvent undo;
+  undo.type = InputEvent::Type::Key;
+  undo.key = 'Z';
+  undo.mods = kModCtrl;
+  ctl.handle(undo);
+  CHECK(doc.empty());
+  undo.mods = kModCtrl | kModShift;
+  ctl.handle(undo);
+  CHECK_FALSE(doc.empty());
+}
+
+TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels cleanly") {
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Session session(doc, registry);
+  nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) op["stroke"].push_back({p.x(), p.y()});
+  session.submit(op);
+  session.cancel_all();
+  const auto lines = session.poll();
+  CHECK_FALSE(session.busy());
+  CHECK(doc.empty());  // nothing half-made reached the document
+  if (!lines.empty()) CHECK(lines.back().find("cancelled") != std::string::npos);
+  // A bad operation reports its error and leaves the document as it was.
+  session.submit({{"op", "create"}, {"stroke", {{0, 0}, {1, 0}}}});
+  const auto bad = session.wait_idle();
+  REQUIRE(bad.size() == 1);
+  CHECK(bad[0].find("op 0 (create)") != std::string::npos);
+  CHECK(doc.empty());
+}
+
+TEST_CASE("replay files are checked with the JSON path of what is wrong") {
+  CHECK_THROWS_WITH_AS(parse_replay("[]"), doctest::Contains("not a JSON object"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"events": []})"), doctest::Contains("$.plushie-replay"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"stroke": [[0, 1e999]]}]})"),
+                       doctest::Contains("malformed JSON"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"stroke": [[0, "a"]]}]})"),
+                       doctest::Contains("$.events[0].stroke[0]"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"key": "Enter"}]})"),
+                       doctest::Contains("$.events[0].key"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "window": [10, 10], "events": []})"),
+                       doctest::Contains("$.window"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"jump": 1}]})"),
+                       doctest::Contains("not an event"), InputError);
+  const ReplayScript s = parse_replay(
+      R"({"plushie-replay": 1, "window": [640, 480], "events": [{"stroke": [[1, 2], [3, 4]]}, {"wait": "idle"},
+         {"key": "z", "ctrl": true}, {"scroll": 2, "at": [5, 6]}, {"frames": 3}, {"screenshot": "a.png"}]})");
+  CHECK(s.width == 640);
+  REQUIRE(s.steps.size() == 8);  // down, move, up, wait, key, scroll, frames, screenshot
+  CHECK(s.steps[0].event.type == InputEvent::Type::Down);
+  CHECK(s.steps[4].event.key == 'Z');
+  CHECK(s.steps[4].event.mods == kModCtrl);
+  CHECK(s.steps[7].path == "a.png");
+}
+
+TEST_CASE("the shipped replay, played without a window, gives the design that plushie run replays") {
+  const ReplayScript script = load_replay(test::source_path("examples/replays/bear-session.json"));
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Camera cam;
+  Session session(doc, registry);
+  Controller ctl(doc, session, cam, registry);
+  play_headless(script, ctl, session);
+  session.wait_idle();
+  REQUIRE(doc.state().design.ops.size() == 1);  // the body; ears and cut wait for their operations
+  CHECK(ctl.connectors);
+  const Replay again = replay_design(parse_design(design_text(doc.state().design)), registry, {});
+  CHECK(again.model.mesh.x == doc.model().mesh.x);
+  CHECK(again.model.mesh.z == doc.model().mesh.z);
+}

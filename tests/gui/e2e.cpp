@@ -1,0 +1,107 @@
+// End to end: plushie-gui under Xvfb (Mesa's software OpenGL) replays the shipped session, and the
+// screenshot shows the model where its silhouette was drawn, and the design it saved replays with
+// `plushie run` to the very pattern the window exported.
+#include <doctest/doctest.h>
+#include <stb_image.h>
+
+#include <cstdlib>
+
+#include "frontends/designer/gesture.hpp"
+#include "frontends/designer/replay.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+namespace {
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> px;
+  Eigen::Vector3i at(int x, int y) const {
+    const unsigned char* p = &px[(static_cast<size_t>(y) * w + x) * 4];
+    return {p[0], p[1], p[2]};
+  }
+};
+
+Image load_png(const std::filesystem::path& p) {
+  Image img;
+  int n = 0;
+  unsigned char* data = stbi_load(p.string().c_str(), &img.w, &img.h, &n, 4);
+  REQUIRE_MESSAGE(data, "cannot read " << p);
+  img.px.assign(data, data + static_cast<size_t>(img.w) * img.h * 4);
+  stbi_image_free(data);
+  return img;
+}
+
+bool inside(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+      in = !in;
+  return in;
+}
+
+int run(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("plushie-gui replays a session under Xvfb: the model is on screen and the saved design replays") {
+  REQUIRE_MESSAGE(run("command -v xvfb-run > /dev/null") == 0, "xvfb-run is missing (tools/deps.sh installs xvfb)");
+  test::TempDir dir;
+  const std::string replay = test::source_path("examples/replays/bear-session.json");
+  const std::string gui = "cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI "' --replay '" +
+                          replay + "' --screenshot shot.png --save saved.json --export gui-out --recovery recovery.json 2> gui.log";
+  const int rc = run(gui);
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);
+
+  const Image img = load_png(dir.path / "shot.png");
+  REQUIRE(img.w == 1280);
+  REQUIRE(img.h == 720);
+  // The silhouette as drawn: the replay's first stroke.
+  const designer::ReplayScript script = designer::load_replay(replay);
+  std::vector<Eigen::Vector2d> stroke;
+  for (const auto& st : script.steps) {
+    if (st.kind != designer::ReplayStep::Kind::Input) break;
+    stroke.push_back(st.event.pos);
+    if (st.event.type == designer::InputEvent::Type::Up) break;
+  }
+  REQUIRE(stroke.size() > 20);
+  const Eigen::Vector3i background = img.at(20, 60);
+  const designer::Viewport view = designer::layout_view3d(img.w, img.h);
+  int in_total = 0, in_model = 0, out_total = 0, out_background = 0;
+  for (int y = view.y + 4; y < view.y + view.height - 4; y += 6)
+    for (int x = view.x + 4; x < view.x + view.width - 4; x += 6) {
+      const Eigen::Vector2d p(x, y);
+      const double edge = designer::distance_to_polylines(p, {stroke});
+      const bool is_background = (img.at(x, y) - background).cwiseAbs().maxCoeff() <= 6;
+      if (inside(stroke, p) && edge > 12) {
+        ++in_total;
+        in_model += !is_background;
+      } else if (!inside(stroke, p) && edge > 25) {
+        ++out_total;
+        out_background += is_background;
+      }
+    }
+  CAPTURE(in_total);
+  CAPTURE(out_total);
+  CHECK(in_total > 500);
+  CHECK(in_model >= 0.97 * in_total);          // the model covers what was drawn ...
+  CHECK(out_background >= 0.98 * out_total);   // ... and nothing else
+  // Not blank: shading gives the model many tones.
+  std::set<int> tones;
+  for (size_t i = 0; i < img.px.size(); i += 4 * 97) tones.insert(img.px[i] << 16 | img.px[i + 1] << 8 | img.px[i + 2]);
+  CHECK(tones.size() > 40);
+  const Image mid = load_png(dir.path / "inflating.png");  // the replay's screenshot during inflation
+  CHECK(mid.w == 1280);
+
+  const int cli = run("cd '" + dir.path.string() + "' && '" PLUSHIE_CLI "' run saved.json --out cli-out 2> cli.log");
+  REQUIRE(cli == 0);
+  CHECK(test::read_file(dir.path / "cli-out" / "pattern.json") == test::read_file(dir.path / "gui-out" / "pattern.json"));
+  CHECK(test::read_file(dir.path / "cli-out" / "model.obj") == test::read_file(dir.path / "gui-out" / "model.obj"));
+  CHECK_FALSE(std::filesystem::exists(dir.path / "recovery.json"));  // replays never write the recovery file
+}

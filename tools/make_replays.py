@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Writes the designer's recorded sessions in examples/replays/ from examples/bear.json's stroke.
+
+The 3D view of a 1280 x 720 window is x 0-793, y 36-694 (toolbar 36 px, status bar 26 px, 62% of the
+width); with the designer's start camera (view-plane origin at the view's centre, 0.06 cm per pixel) a
+stroke at pixel p is the view-plane point ((p.x - 396.5) * 0.06, -(p.y - 365) * 0.06) cm.
+"""
+import json, math, os
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CX, CY, CM = 396.5, 365.0, 0.06
+
+
+def px(x, y):
+    return [round(CX + x / CM, 2), round(CY - y / CM, 2)]
+
+
+def main():
+    bear = json.load(open(os.path.join(ROOT, "examples", "bear.json")))["ops"][0]["stroke"]
+    body = [px(x, y - 2.4) for x, y in bear]  # centred in the view
+    ear_l = [px(-5.5 + 2.2 * math.cos(a / 10 * math.pi), 7.0 + 2.2 * math.sin(a / 10 * math.pi)) for a in range(0, 11)]
+    ear_r = [[2 * CX - x, y] for x, y in ear_l]
+    cut = [px(-14, -6.5), px(0, -7.0), px(14, -6.5)]
+    events = [
+        {"stroke": body},
+        {"frames": 8},
+        {"screenshot": "inflating.png"},
+        {"wait": "idle"},
+        {"stroke": ear_l},  # a part: shown as not available until that operation lands
+        {"stroke": ear_r},
+        {"stroke": cut},    # a cut: likewise
+        {"key": "Z", "ctrl": True},
+        {"key": "Z", "ctrl": True, "shift": True},
+        {"wait": "idle"},
+        {"key": "C"},
+        {"frames": 2},
+    ]
+    out = {"plushie-replay": 1, "window": [1280, 720], "events": events}
+    path = os.path.join(ROOT, "examples", "replays", "bear-session.json")
+    with open(path, "w") as f:
+        json.dump(out, f, indent=1)
+        f.write("\n")
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    main()
