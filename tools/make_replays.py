@@ -35,8 +35,27 @@ def main():
         {"key": "C"},
         {"frames": 2},
     ]
+    write("bear-session.json", events)
+    # The screenshots of docs/ops/designer.md (run from docs/images/): inflation, an orbited model, help.
+    tour = [
+        {"stroke": body},
+        {"frames": 8},
+        {"screenshot": "designer-inflating.png"},
+        {"wait": "idle"},
+        {"drag": [[560, 430], [620, 415], [680, 400]], "button": "right"},
+        {"key": "C"},
+        {"frames": 2},
+        {"screenshot": "designer-model.png"},
+        {"key": "F1"},
+        {"frames": 2},
+        {"screenshot": "designer-help.png"},
+    ]
+    write("bear-tour.json", tour)
+
+
+def write(name, events):
     out = {"plushie-replay": 1, "window": [1280, 720], "events": events}
-    path = os.path.join(ROOT, "examples", "replays", "bear-session.json")
+    path = os.path.join(ROOT, "examples", "replays", name)
     with open(path, "w") as f:
         json.dump(out, f, indent=1)
         f.write("\n")

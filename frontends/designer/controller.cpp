@@ -95,16 +95,22 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
 
 void Controller::undo() {
   if (session_.busy()) {
-    session_.cancel_all();
+    // Undo while an operation runs takes back that operation (and what is queued).
     session_.poll();
+    const bool running = session_.busy();
+    session_.cancel_all();
+    if (running) {
+      status_ = "Cancelled.";
+      return;
+    }
   }
   status_ = doc_.undo() ? "Undone." : "Nothing to undo.";
 }
 
 void Controller::redo() {
   if (session_.busy()) {
-    session_.cancel_all();
     session_.poll();
+    session_.cancel_all();
   }
   status_ = doc_.redo() ? "Redone." : "Nothing to redo.";
 }

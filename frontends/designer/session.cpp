@@ -1,6 +1,10 @@
 #include "frontends/designer/session.hpp"
 
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
 #include <sstream>
+#include <thread>
 
 #include "engine/core/error.hpp"
 
@@ -24,23 +28,21 @@ Session::~Session() {
 
 void Session::submit(nlohmann::json op) {
   std::lock_guard lock(mu_);
-  if (!running_ && queue_.empty() && results_.empty()) {
+  const bool fresh = (!running_ && queue_.empty() && results_.empty()) || base_generation_ != generation_;
+  if (fresh) {
     base_ = doc_.model();  // copied on the UI thread, the only one that changes the document
     base_ops_ = doc_.state().design.ops.size();
+    base_generation_ = generation_;
   }
-  queue_.push_back({std::move(op)});
+  queue_.push_back({std::move(op), generation_});
   cv_.notify_all();
 }
 
 void Session::cancel_all() {
-  {
-    std::lock_guard lock(mu_);
-    queue_.clear();
-  }
-  cancel_ = true;
-  std::unique_lock lock(mu_);
-  idle_cv_.wait(lock, [&] { return !running_; });
-  cancel_ = false;
+  std::lock_guard lock(mu_);
+  queue_.clear();
+  ++generation_;
+  if (running_) cancel_ = true;
 }
 
 bool Session::busy() const {
@@ -55,12 +57,15 @@ std::shared_ptr<const LiveShape> Session::live() const {
 
 std::vector<std::string> Session::poll() {
   std::deque<Result> done;
+  uint64_t generation = 0;
   {
     std::lock_guard lock(mu_);
     done.swap(results_);
+    generation = generation_;
   }
   std::vector<std::string> lines;
   for (auto& r : done) {
+    if (r.generation != generation) continue;  // cancelled, even if it finished before it noticed
     if (r.model) doc_.commit(std::move(r.op), std::move(*r.model), r.report);
     lines.push_back(std::move(r.message));
   }
@@ -87,6 +92,7 @@ void Session::worker() {
       job = std::move(queue_.front());
       queue_.pop_front();
       running_ = true;
+      cancel_ = false;
       model = *base_;
       index = base_ops_;
     }
@@ -105,8 +111,13 @@ void Session::worker() {
     };
     Result res;
     res.op = job.op;
+    res.generation = job.generation;
     try {
-      res.report = run_design_op(model, job.op, index, registry_, opt);
+      // One core stays with the window: the solver's arena is one thread short of the machine (the
+      // result does not depend on the thread count).
+      const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+      tbb::task_arena arena(threads);
+      arena.execute([&] { res.report = run_design_op(model, job.op, index, registry_, opt); });
       std::ostringstream line;
       line << name << ": " << (res.report.converged ? "converged" : "did not converge") << " after "
            << res.report.iterations << " fit iterations, " << static_cast<long>(res.report.wall_ms) << " ms";
@@ -121,10 +132,14 @@ void Session::worker() {
     std::lock_guard lock(mu_);
     live_.reset();
     if (res.model) {
-      base_ = *res.model;
-      ++base_ops_;
+      if (job.generation == base_generation_) {
+        base_ = *res.model;
+        ++base_ops_;
+      }
     } else {
-      queue_.clear();  // what was queued was drawn on the model this op would have made
+      // What was queued behind it was drawn on the model this op would have made.
+      std::erase_if(queue_, [&](const Job& j) { return j.generation == job.generation; });
+      if (base_generation_ == job.generation) base_generation_ = ~0ull;  // the next submit starts afresh
     }
     results_.push_back(std::move(res));
     running_ = false;

@@ -38,7 +38,9 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   void submit(nlohmann::json op);  // queued behind what is running
-  void cancel_all();               // cancels the running operation and drops the queue
+  // Cancels the running operation and drops the queue without waiting: the worker stops at its next
+  // chunk, and nothing submitted before this call reaches the document.
+  void cancel_all();
   bool busy() const;               // something running or queued, or a result not yet polled
   // UI thread: commits finished operations to the document; returns one line per finished or failed op.
   std::vector<std::string> poll();
@@ -49,9 +51,11 @@ class Session {
  private:
   struct Job {
     nlohmann::json op;
+    uint64_t generation = 0;
   };
   struct Result {
     nlohmann::json op;
+    uint64_t generation = 0;
     std::optional<Model> model;
     OpReport report;
     std::string message;
@@ -67,6 +71,8 @@ class Session {
   std::deque<Result> results_;
   std::optional<Model> base_;  // the model the next job starts from: the last result, or the document
   size_t base_ops_ = 0;        // how many ops the base model has
+  uint64_t generation_ = 0;    // incremented by cancel_all
+  uint64_t base_generation_ = ~0ull;
   bool running_ = false, stop_ = false;
   std::atomic<bool> cancel_{false};
   std::shared_ptr<const LiveShape> live_;

@@ -92,6 +92,12 @@ struct App {
   bool replaying = false;
   std::vector<double> frame_ms;
   std::vector<bool> frame_busy;
+  std::vector<double> work_ms;  // per frame: the window thread's work before the buffer swap
+  std::vector<double> logic_ms;  // per frame: input, session, ImGui, display refinement (no GL calls)
+  double refine_ms = 0.0, gl_start_ms = 0.0;
+  int drawn_vertices = 0;
+  uint64_t surface_key = ~0ull;
+  std::vector<float> face_rgb, seam_xyz;  // per original face; seam segments on the display surface  // what the display surface was last refined from  // largest cloth mesh drawn (frame statistics)
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
 };
@@ -162,6 +168,7 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   auto live = a.session.live();
   const Model& doc_model = a.doc.model();
   const SimMesh& mesh = live ? live->mesh : doc_model.mesh;
+  a.drawn_vertices = std::max(a.drawn_vertices, mesh.num_vertices());
   const Eigen::Vector3d origin = live ? live->origin : doc_model.origin;
   glViewport(int(vp.x * fb_scale), int(fb_h - (vp.y + vp.height) * fb_scale), int(vp.width * fb_scale),
              int(vp.height * fb_scale));
@@ -172,20 +179,32 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glDisable(GL_SCISSOR_TEST);
   if (mesh.num_faces() == 0) return;
-  a.surface.update(mesh, origin, a.ctl.subdivision);
+  // Refine and upload only when the shape or the level changed: a chunk of solver steps takes longer
+  // than a frame at high resolutions, and an idle model does not change at all.
+  const uint64_t key = (live ? live->serial : 0) * 1000003ull + a.doc.revision() * 31ull + uint64_t(a.ctl.subdivision);
+  const bool changed = key != a.surface_key;
+  if (changed) {
+    const auto t0 = Clock::now();
+    a.surface.update(mesh, origin, a.ctl.subdivision);
+    a.surface_key = key;
+    a.refine_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
   const Eigen::Matrix4f clip = a.camera.clip_matrix(vp);
   const Eigen::Matrix3f view_t = a.camera.view.basis().transpose().cast<float>();
   // The live shape of a create has the patches of the model being made; colour by the committed pattern
   // when the face counts agree, else one colour.
-  std::vector<float> rgb = live && live->mesh.num_faces() != doc_model.mesh.num_faces()
-                               ? std::vector<float>(3 * static_cast<size_t>(mesh.num_faces()), 0.95f)
-                               : face_colors(doc_model, mesh.num_faces());
-  if (live && live->mesh.num_faces() != doc_model.mesh.num_faces())
-    for (size_t i = 0; i < rgb.size(); i += 3) rgb[i + 1] = 0.72f, rgb[i + 2] = 0.55f;
-  a.renderer.draw_surface(a.surface, rgb, clip, view_t);
+  const bool new_topology = live && live->mesh.num_faces() != doc_model.mesh.num_faces();
+  if (changed) {
+    a.face_rgb = new_topology ? std::vector<float>(3 * static_cast<size_t>(mesh.num_faces()), 0.95f)
+                              : face_colors(doc_model, mesh.num_faces());
+    if (new_topology)
+      for (size_t i = 0; i < a.face_rgb.size(); i += 3) a.face_rgb[i + 1] = 0.72f, a.face_rgb[i + 2] = 0.55f;
+  }
+  a.renderer.draw_surface(a.surface, a.face_rgb, clip, view_t, changed);
   // Seams along the smoothed surface (the committed pattern's seams, when it matches what is drawn).
-  if (!live || live->mesh.num_faces() == doc_model.mesh.num_faces()) {
-    std::vector<float> lines;
+  if (changed) a.seam_xyz.clear();
+  if (changed && !new_topology) {
+    std::vector<float>& lines = a.seam_xyz;
     const auto& pos = a.surface.positions();
     for (const Seam& seam : doc_model.pattern.seams) {
       const Patch& p = doc_model.pattern.patch(seam.sides[0].patch);
@@ -195,9 +214,9 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
       for (size_t i = 0; i + 1 < fine.size(); ++i)
         for (uint32_t v : {fine[i], fine[i + 1]}) lines.insert(lines.end(), {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]});
     }
-    glLineWidth(2.0f);
-    a.renderer.draw_lines(lines, {0.35f, 0.22f, 0.15f}, clip);
   }
+  glLineWidth(2.0f);
+  a.renderer.draw_lines(a.seam_xyz, {0.35f, 0.22f, 0.15f}, clip);
 }
 
 // The 2D pattern view, drawn with ImGui's draw list: pieces side by side (left drag moves one), seam
@@ -297,6 +316,19 @@ void draw_2d(App& a, const Viewport& vp) {
   }
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) a.dragging_piece = -1;
   ImGui::End();
+}
+
+// The movable split between the 3D and 2D views: a thin handle on their border.
+void draw_splitter(App& a, const Viewport& view3d, int width) {
+  ImGui::SetNextWindowPos(ImVec2(float(view3d.x + view3d.width - 3), float(view3d.y)));
+  ImGui::SetNextWindowSize(ImVec2(6, float(view3d.height)));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  ImGui::Begin("split", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBackground);
+  ImGui::InvisibleButton("##split", ImVec2(6, float(view3d.height)));
+  if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
+  if (ImGui::IsItemActive()) a.split = std::clamp(a.split + ImGui::GetIO().MouseDelta.x / std::max(width, 1), 0.25, 0.85);
+  ImGui::End();
+  ImGui::PopStyleVar();
 }
 
 void draw_toolbar(App& a, int width) {
@@ -484,14 +516,26 @@ double percentile(std::vector<double> v, double q) {
 }
 
 void write_frame_stats(const App& a, const std::string& path, int vertices) {
-  std::vector<double> busy, idle;
-  for (size_t i = 0; i < a.frame_ms.size(); ++i) (a.frame_busy[i] ? busy : idle).push_back(a.frame_ms[i]);
   auto obj = [](const std::vector<double>& v) {
     const double mean = v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
     return nlohmann::json{{"frames", v.size()}, {"mean_ms", mean}, {"p50_ms", percentile(v, 0.5)},
                           {"p95_ms", percentile(v, 0.95)}, {"max_ms", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}};
   };
-  std::ofstream(path) << nlohmann::json{{"vertices", vertices}, {"while_solving", obj(busy)}, {"idle", obj(idle)}}.dump(2) << '\n';
+  auto split = [&](const std::vector<double>& all, bool busy) {
+    std::vector<double> v;
+    for (size_t i = 0; i < all.size(); ++i)
+      if (a.frame_busy[i] == busy) v.push_back(all[i]);
+    return obj(v);
+  };
+  const nlohmann::json stats = {
+      {"cloth_vertices", vertices},
+      {"subdivision_level", a.surface.level()},
+      {"display_triangles", a.surface.triangles().size() / 3},
+      {"while_solving", {{"frame", split(a.frame_ms, true)}, {"window_thread_work", split(a.work_ms, true)},
+                         {"window_logic", split(a.logic_ms, true)}}},
+      {"idle", {{"frame", split(a.frame_ms, false)}, {"window_thread_work", split(a.work_ms, false)},
+                {"window_logic", split(a.logic_ms, false)}}}};
+  std::ofstream(path) << stats.dump(2) << '\n';
 }
 
 }  // namespace
@@ -630,19 +674,26 @@ int main(int argc, char** argv) {
       ImGui::NewFrame();
       draw_toolbar(a, ww);
       draw_2d(a, view2d);
+      draw_splitter(a, a.ctl.view3d, ww);
       draw_status(a, ww, wh);
       draw_overlays(a, a.ctl.view3d);
       ImGui::Render();
       glViewport(0, 0, fw, fh);
       glClearColor(0.9f, 0.9f, 0.9f, 1.0f);
       glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      a.gl_start_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      a.refine_ms = 0.0;
       draw_3d(a, a.ctl.view3d, fh, fb_scale);
+      a.logic_ms.push_back(a.gl_start_ms + a.refine_ms);
       glViewport(0, 0, fw, fh);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       if (!screenshot_now.empty() && !write_screenshot(window, screenshot_now)) {
         std::cerr << "plushie-gui: cannot write " << screenshot_now << '\n';
         status = 1;
       }
+      // The window thread's own work ends here; the swap waits for the rasterizer (a GPU, or Mesa's
+      // llvmpipe threads under Xvfb) and the X server.
+      a.work_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       glfwSwapBuffers(window);
       a.frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       a.frame_busy.push_back(a.session.busy());
@@ -676,7 +727,7 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (!args.frame_stats.empty()) write_frame_stats(a, args.frame_stats, a.doc.model().mesh.num_vertices());
+    if (!args.frame_stats.empty()) write_frame_stats(a, args.frame_stats, a.drawn_vertices);
     if (status == 0 && !a.replaying && !a.doc.dirty) clear_recovery(a.recovery);
     if (status == 0 && !a.replaying && a.doc.dirty) clear_recovery(a.recovery);  // a clean exit: nothing to recover
     ImGui_ImplOpenGL3_Shutdown();

@@ -111,9 +111,10 @@ bool Renderer::init(std::string& error) {
 }
 
 void Renderer::draw_surface(const DisplaySurface& s, const std::vector<float>& face_rgb, const Eigen::Matrix4f& clip,
-                            const Eigen::Matrix3f& view_t) {
+                            const Eigen::Matrix3f& view_t, bool upload) {
   if (s.triangles().empty() || face_rgb.empty()) return;
   glBindVertexArray(vao_);
+  if (upload) {
   glBindBuffer(GL_ARRAY_BUFFER, pos_vbo_);
   glBufferData(GL_ARRAY_BUFFER, s.positions().size() * sizeof(float), s.positions().data(), GL_STREAM_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, nrm_vbo_);
@@ -122,6 +123,7 @@ void Renderer::draw_surface(const DisplaySurface& s, const std::vector<float>& f
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, s.triangles().size() * sizeof(uint32_t), s.triangles().data(), GL_STREAM_DRAW);
   glBindBuffer(GL_TEXTURE_BUFFER, color_tbo_);
   glBufferData(GL_TEXTURE_BUFFER, face_rgb.size() * sizeof(float), face_rgb.data(), GL_STREAM_DRAW);
+  }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, color_tex_);
   glTexBuffer(GL_TEXTURE_BUFFER, GL_RGB32F, color_tbo_);

@@ -14,8 +14,9 @@ class Renderer {
   ~Renderer();
   bool init(std::string& error);
   // rgb per original face (3 floats each).
+  // upload: the surface or the colours changed since the last call (else the buffers are reused).
   void draw_surface(const DisplaySurface& surface, const std::vector<float>& face_rgb, const Eigen::Matrix4f& clip,
-                    const Eigen::Matrix3f& view_basis_t);
+                    const Eigen::Matrix3f& view_basis_t, bool upload = true);
   // Pairs of points (GL_LINES), world cm.
   void draw_lines(const std::vector<float>& xyz, const Eigen::Vector3f& rgb, const Eigen::Matrix4f& clip);
 

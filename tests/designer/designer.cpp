@@ -196,11 +196,19 @@ TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels clea
   nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
   for (const auto& p : test::circle(6.0, 48)) op["stroke"].push_back({p.x(), p.y()});
   session.submit(op);
-  session.cancel_all();
-  const auto lines = session.poll();
+  session.submit(op);  // queued behind the first
+  session.cancel_all();  // returns at once; the worker stops at its next chunk
+  session.wait_idle();
   CHECK_FALSE(session.busy());
-  CHECK(doc.empty());  // nothing half-made reached the document
-  if (!lines.empty()) CHECK(lines.back().find("cancelled") != std::string::npos);
+  CHECK(doc.empty());  // nothing half-made, and nothing cancelled, reached the document
+  // Queued work runs on the result of what is ahead of it: a second create meets a model already there.
+  session.submit(op);
+  session.submit(op);
+  const auto both = session.wait_idle();
+  REQUIRE(both.size() == 2);
+  CHECK(doc.state().design.ops.size() == 1);
+  CHECK(both[1].find("op 1 (create)") != std::string::npos);
+  doc.replace({});
   // A bad operation reports its error and leaves the document as it was.
   session.submit({{"op", "create"}, {"stroke", {{0, 0}, {1, 0}}}});
   const auto bad = session.wait_idle();
