@@ -24,8 +24,8 @@ doctest_discover_tests(plushie_tests)
 
 # The window, end to end under Xvfb (only where plushie-gui is built: not in sanitizer builds).
 if(TARGET plushie-gui)
-  add_executable(plushie_gui_tests main.cpp gui/e2e.cpp)
-  target_link_libraries(plushie_gui_tests PRIVATE plushie_designer doctest::doctest PkgConfig::STB)
+  add_executable(plushie_gui_tests main.cpp gui/e2e.cpp gui/surface.cpp)
+  target_link_libraries(plushie_gui_tests PRIVATE plushie_designer plushie_gui_display doctest::doctest PkgConfig::STB)
   target_compile_definitions(plushie_gui_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PLUSHIE_GUI="$<TARGET_FILE:plushie-gui>" PLUSHIE_CLI="$<TARGET_FILE:plushie>")
   target_include_directories(plushie_gui_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

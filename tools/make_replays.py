@@ -5,7 +5,7 @@ The 3D view of a 1280 x 720 window is x 0-793, y 36-694 (toolbar 36 px, status b
 width); with the designer's start camera (view-plane origin at the view's centre, 0.06 cm per pixel) a
 stroke at pixel p is the view-plane point ((p.x - 396.5) * 0.06, -(p.y - 365) * 0.06) cm.
 """
-import json, math, os
+import json, math, os, struct, zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CX, CY, CM = 396.5, 365.0, 0.06
@@ -49,8 +49,33 @@ def main():
         {"key": "F1"},
         {"frames": 2},
         {"screenshot": "designer-help.png"},
+        {"key": "F1"},
+        {"texture": "gingham.png", "piece": 0},
+        {"frames": 2},
+        {"screenshot": "designer-texture.png"},
     ]
     write("bear-tour.json", tour)
+    write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))
+
+
+def write_gingham(path, size=96, square=12):
+    """A pink gingham fabric swatch (a PNG written with zlib alone), the tour's texture image."""
+    rows = bytearray()
+    for y in range(size):
+        rows.append(0)
+        for x in range(size):
+            a, b = (x // square) % 2, (y // square) % 2
+            shade = 255 - 70 * (a + b)
+            rows += bytes([255, max(0, shade - 40), max(0, shade - 10)])
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", size, size, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(bytes(rows), 9)) + chunk(b"IEND", b"")
+    with open(path, "wb") as f:
+        f.write(png)
+    print("wrote", path)
 
 
 def write(name, events):

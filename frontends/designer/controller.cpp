@@ -128,6 +128,19 @@ bool Controller::save(const std::filesystem::path& path) {
   }
 }
 
+bool Controller::set_texture(size_t index, const std::string& path) {
+  const auto& patches = doc_.model().pattern.patches;
+  if (index >= patches.size()) {
+    status_ = "texture: there is no piece " + std::to_string(index + 1);
+    return false;
+  }
+  const int32_t id = patches[index].id;
+  if (path.empty()) piece_texture.erase(id);
+  else piece_texture[id] = path;
+  status_ = path.empty() ? "Texture removed." : "Texture " + path + " on piece " + std::to_string(index + 1) + ".";
+  return true;
+}
+
 void Controller::handle(const InputEvent& e) {
   using T = InputEvent::Type;
   switch (e.type) {

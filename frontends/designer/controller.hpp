@@ -10,6 +10,7 @@
 //   F1 or H                     help overlay   0-3: display subdivision level    C: connector lines
 #include <Eigen/Core>
 #include <algorithm>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,10 @@ class Controller {
   void set_status(std::string s) { status_ = std::move(s); }
   bool show_help = false;
   bool connectors = false;
+  // Texture images chosen for pieces (patch id -> PNG path); display only, drawn by the window.
+  std::map<int32_t, std::string> piece_texture;
+  // Puts an image on piece `index` (0-based, pattern order), or removes it when path is empty.
+  bool set_texture(size_t index, const std::string& path);
   int subdivision = 2;  // display refinement level, 0-3
   GestureKind last_gesture = GestureKind::None;
 

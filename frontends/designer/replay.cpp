@@ -151,8 +151,17 @@ ReplayScript parse_replay(std::string_view text) {
       ReplayStep st = step_of(ReplayStep::Kind::Screenshot);
       st.path = e["screenshot"].get<std::string>();
       s.steps.push_back(st);
+    } else if (e.contains("texture")) {
+      params::check_fields(e, {"texture", "piece"}, p);
+      if (!e["texture"].is_string()) throw InputError(p + ".texture: not a file name");
+      ReplayStep st = step_of(ReplayStep::Kind::Texture);
+      st.path = e["texture"].get<std::string>();
+      const double piece = params::read_number(e, "piece", p, 0.0, 10000.0, 0.0);
+      if (piece != std::floor(piece)) throw InputError(p + ".piece: not a whole number (0 is the first piece)");
+      st.frames = static_cast<int>(piece);
+      s.steps.push_back(st);
     } else {
-      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames or screenshot)");
+      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot or texture)");
     }
     if (s.steps.size() > kMaxSteps) throw InputError(p + ": more than 200000 events in all");
   }
@@ -178,6 +187,8 @@ void play_headless(const ReplayScript& script, Controller& controller, Session& 
     if (step.kind == ReplayStep::Kind::Input) controller.handle(step.event);
     else if (step.kind == ReplayStep::Kind::Wait) {
       for (const auto& line : session.wait_idle()) controller.set_status(line);
+    } else if (step.kind == ReplayStep::Kind::Texture) {
+      controller.set_texture(static_cast<size_t>(step.frames), step.path);
     }
     for (const auto& line : session.poll()) controller.set_status(line);
   }

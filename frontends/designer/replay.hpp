@@ -10,7 +10,8 @@
 //      {"key": "Z", "ctrl": true, "shift": true},       one character, "Escape" or "F1"
 //      {"wait": "idle"},                                until the running operations are done
 //      {"frames": 30},                                  draw this many frames (the window only)
-//      {"screenshot": "file.png"} ]}                    save the current frame (the window only)
+//      {"screenshot": "file.png"},                      save the current frame (the window only)
+//      {"texture": "image.png", "piece": 0} ]}           a texture image on a piece ("" removes it)
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -21,9 +22,9 @@
 namespace plushie::designer {
 
 struct ReplayStep {
-  enum class Kind { Input, Wait, Frames, Screenshot } kind = Kind::Input;
+  enum class Kind { Input, Wait, Frames, Screenshot, Texture } kind = Kind::Input;
   InputEvent event;
-  int frames = 0;
+  int frames = 0;      // Frames; Texture: the piece's index
   std::string path;
 };
 

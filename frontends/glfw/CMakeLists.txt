@@ -12,5 +12,10 @@ add_library(plushie_osd INTERFACE)
 target_include_directories(plushie_osd INTERFACE ${OSD_INCLUDE_DIR})
 target_link_libraries(plushie_osd INTERFACE ${OSD_CPU_LIBRARY})
 
-add_executable(plushie-gui main.cpp renderer.cpp subdivision.cpp)
-target_link_libraries(plushie-gui PRIVATE plushie_designer plushie_print plushie_osd glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB)
+# The display surface without GL, so tests can check its index rules.
+add_library(plushie_gui_display subdivision.cpp)
+target_include_directories(plushie_gui_display PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_gui_display PUBLIC plushie_engine PRIVATE plushie_osd)
+
+add_executable(plushie-gui main.cpp renderer.cpp)
+target_link_libraries(plushie-gui PRIVATE plushie_designer plushie_gui_display plushie_print glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB)

@@ -11,6 +11,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
+#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <algorithm>
@@ -21,6 +22,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -97,7 +99,12 @@ struct App {
   double refine_ms = 0.0, gl_start_ms = 0.0;
   int drawn_vertices = 0;
   uint64_t surface_key = ~0ull;
-  std::vector<float> face_rgb, seam_xyz;  // per original face; seam segments on the display surface  // what the display surface was last refined from  // largest cloth mesh drawn (frame statistics)
+  std::vector<float> face_rgb, seam_xyz;  // per original face; seam segments on the display surface
+  gui::SurfaceUV uv;                      // the document pattern's (u, v), face-varying
+  uint64_t uv_revision = ~0ull;
+  std::map<std::string, unsigned> textures;  // image path -> GL texture (0: could not be read)
+  int selected_piece = -1;
+  std::string texture_box;  // what the display surface was last refined from  // largest cloth mesh drawn (frame statistics)
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
 };
@@ -164,6 +171,25 @@ std::vector<float> face_colors(const Model& m, int32_t faces) {
   return rgb;
 }
 
+// The GL texture of an image file, loaded once (stb_image); 0 when it cannot be read, said once.
+unsigned texture_for(App& a, const std::string& path) {
+  auto it = a.textures.find(path);
+  if (it != a.textures.end()) return it->second;
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 4);
+  unsigned tex = 0;
+  if (!px) {
+    a.ctl.set_status("texture: cannot read " + path + " (" + (stbi_failure_reason() ? stbi_failure_reason() : "?") + ")");
+  } else if (w > 8192 || h > 8192) {
+    a.ctl.set_status("texture: " + path + " is larger than 8192 x 8192 pixels");
+  } else {
+    tex = a.renderer.make_texture(px, w, h);
+  }
+  if (px) stbi_image_free(px);
+  a.textures[path] = tex;
+  return tex;
+}
+
 void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   auto live = a.session.live();
   const Model& doc_model = a.doc.model();
@@ -183,9 +209,22 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   // than a frame at high resolutions, and an idle model does not change at all.
   const uint64_t key = (live ? live->serial : 0) * 1000003ull + a.doc.revision() * 31ull + uint64_t(a.ctl.subdivision);
   const bool changed = key != a.surface_key;
+  const bool new_topology = live && live->mesh.num_faces() != doc_model.mesh.num_faces();
+  if (a.uv_revision != a.doc.revision()) {
+    // Face-varying (u, v): every pattern vertex of every patch is a value; faces are in patch order.
+    a.uv = {};
+    int base = 0;
+    for (const Patch& p : doc_model.pattern.patches) {
+      const auto all = p.all_uv();
+      for (const auto& q : all) a.uv.values.insert(a.uv.values.end(), {float(q.x()), float(q.y())});
+      for (const auto& t : p.triangles()) a.uv.corners.insert(a.uv.corners.end(), {base + t[0], base + t[1], base + t[2]});
+      base += static_cast<int>(all.size());
+    }
+    a.uv_revision = a.doc.revision();
+  }
   if (changed) {
     const auto t0 = Clock::now();
-    a.surface.update(mesh, origin, a.ctl.subdivision);
+    a.surface.update(mesh, origin, a.ctl.subdivision, new_topology ? nullptr : &a.uv);
     a.surface_key = key;
     a.refine_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   }
@@ -193,19 +232,42 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   const Eigen::Matrix3f view_t = a.camera.view.basis().transpose().cast<float>();
   // The live shape of a create has the patches of the model being made; colour by the committed pattern
   // when the face counts agree, else one colour.
-  const bool new_topology = live && live->mesh.num_faces() != doc_model.mesh.num_faces();
   if (changed) {
     a.face_rgb = new_topology ? std::vector<float>(3 * static_cast<size_t>(mesh.num_faces()), 0.95f)
                               : face_colors(doc_model, mesh.num_faces());
     if (new_topology)
       for (size_t i = 0; i < a.face_rgb.size(); i += 3) a.face_rgb[i + 1] = 0.72f, a.face_rgb[i + 2] = 0.55f;
   }
-  a.renderer.draw_surface(a.surface, a.face_rgb, clip, view_t, changed);
+  std::vector<gui::TexturedRange> textured;
+  if (!new_topology && !a.surface.uvs().empty()) {
+    uint32_t first = 0;
+    const uint32_t scale = 1u << (2 * a.surface.level());
+    for (const Patch& p : doc_model.pattern.patches) {
+      const uint32_t count = static_cast<uint32_t>(p.triangles().size()) * scale;
+      auto it = a.ctl.piece_texture.find(p.id);
+      const unsigned tex = it == a.ctl.piece_texture.end() ? 0 : texture_for(a, it->second);
+      if (tex) {
+        gui::TexturedRange r;
+        r.first_face = first;
+        r.face_count = count;
+        r.texture = tex;
+        Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+        for (const auto& q : p.all_uv()) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+        r.uv_min[0] = float(lo.x());
+        r.uv_min[1] = float(lo.y());
+        r.uv_size[0] = float(std::max(hi.x() - lo.x(), 1e-6));
+        r.uv_size[1] = float(std::max(hi.y() - lo.y(), 1e-6));
+        textured.push_back(r);
+      }
+      first += count;
+    }
+  }
+  a.renderer.draw_surface(a.surface, a.face_rgb, clip, view_t, changed, textured);
   // Seams along the smoothed surface (the committed pattern's seams, when it matches what is drawn).
   if (changed) a.seam_xyz.clear();
   if (changed && !new_topology) {
     std::vector<float>& lines = a.seam_xyz;
-    const auto& pos = a.surface.positions();
+    const auto& pos = a.surface.vertex_positions();
     for (const Seam& seam : doc_model.pattern.seams) {
       const Patch& p = doc_model.pattern.patch(seam.sides[0].patch);
       std::vector<int32_t> chain;
@@ -261,11 +323,36 @@ void draw_2d(App& a, const Viewport& vp) {
     const auto uv = p.all_uv();
     const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
     const ImU32 fill = IM_COL32(int(255 * c[0]), int(255 * c[1]), int(255 * c[2]), 255);
-    for (const auto& t : p.triangles()) dl->AddTriangleFilled(to_screen(pi, uv[t[0]]), to_screen(pi, uv[t[1]]), to_screen(pi, uv[t[2]]), fill);
+    auto tex_it = a.ctl.piece_texture.find(p.id);
+    const unsigned tex = tex_it == a.ctl.piece_texture.end() ? 0 : texture_for(a, tex_it->second);
+    if (tex) {
+      // The image over the piece's (u, v) box, as on the 3D surface.
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (const auto& q : uv) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      const Eigen::Vector2d size = (hi - lo).cwiseMax(Eigen::Vector2d(1e-6, 1e-6));
+      dl->PushTextureID(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(tex)));
+      for (const auto& t : p.triangles()) {
+        dl->PrimReserve(3, 3);
+        const ImDrawIdx first = static_cast<ImDrawIdx>(dl->_VtxCurrentIdx);
+        for (int k = 0; k < 3; ++k) dl->PrimWriteIdx(static_cast<ImDrawIdx>(first + k));
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector2d q = uv[t[k]];
+          dl->PrimWriteVtx(to_screen(pi, q),
+                           ImVec2(float((q.x() - lo.x()) / size.x()), float(1.0 - (q.y() - lo.y()) / size.y())),
+                           IM_COL32_WHITE);
+        }
+      }
+      dl->PopTextureID();
+    } else {
+      for (const auto& t : p.triangles())
+        dl->AddTriangleFilled(to_screen(pi, uv[t[0]]), to_screen(pi, uv[t[1]]), to_screen(pi, uv[t[2]]), fill);
+    }
     for (const auto& loop : p.boundary_loops()) {
       std::vector<ImVec2> pts;
       for (int32_t i : loop) pts.push_back(to_screen(pi, uv[i]));
-      dl->AddPolyline(pts.data(), int(pts.size()), IM_COL32(90, 60, 40, 255), ImDrawFlags_Closed, 2.0f);
+      const bool selected = int(pi) == a.selected_piece;
+      dl->AddPolyline(pts.data(), int(pts.size()), selected ? IM_COL32(30, 110, 230, 255) : IM_COL32(90, 60, 40, 255),
+                      ImDrawFlags_Closed, selected ? 3.5f : 2.0f);
     }
     const auto lo = to_screen(pi, uv.empty() ? Eigen::Vector2d::Zero() : uv[0]);
     (void)lo;
@@ -277,10 +364,11 @@ void draw_2d(App& a, const Viewport& vp) {
     return size_t(0);
   };
   for (const Seam& seam : m.pattern.seams) {
-    ImVec2 mid[2];
+    ImVec2 mid[2] = {};
     for (int s = 0; s < 2; ++s) {
       const size_t pi = index_of(seam.sides[s].patch);
       const auto& vs = seam.sides[s].vertices;
+      if (vs.empty()) continue;
       mid[s] = to_screen(pi, patches[pi].uv(vs[vs.size() / 2]));
       const std::string label = std::to_string(seam.id);
       dl->AddText(ImVec2(mid[s].x + 4, mid[s].y - 8), IM_COL32(40, 40, 40, 255), label.c_str());
@@ -308,6 +396,7 @@ void draw_2d(App& a, const Viewport& vp) {
           }
         }
       }
+      a.selected_piece = a.dragging_piece;  // a click on the background deselects
     }
   }
   if (a.dragging_piece >= 0 && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
@@ -389,6 +478,25 @@ void draw_toolbar(App& a, int width) {
   ImGui::SmallButton("seam mode");
   ImGui::SameLine();
   ImGui::SmallButton("erase mode");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(110);
+  char tbuf[512];
+  std::snprintf(tbuf, sizeof tbuf, "%s", a.texture_box.c_str());
+  if (ImGui::InputTextWithHint("##texture", "image.png", tbuf, sizeof tbuf)) a.texture_box = tbuf;
+  ImGui::SameLine();
+  ImGui::BeginDisabled(a.selected_piece < 0 || a.texture_box.empty());
+  if (ImGui::Button("Texture")) {
+    if (auto it = a.textures.find(a.texture_box); it != a.textures.end()) {  // read it again: it may have changed
+      a.renderer.delete_texture(it->second);
+      a.textures.erase(it);
+    }
+    a.ctl.set_texture(static_cast<size_t>(a.selected_piece), a.texture_box);
+  }
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(a.selected_piece < 0);
+  if (ImGui::Button("Colour")) a.ctl.set_texture(static_cast<size_t>(a.selected_piece), "");
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::SetNextItemWidth(90);
@@ -628,8 +736,10 @@ int main(int argc, char** argv) {
           const ReplayStep& st = script.steps[step];
           if (st.kind == ReplayStep::Kind::Input) a.events.push_back(st.event);
           else if (st.kind == ReplayStep::Kind::Wait) {
-            if (a.session.busy()) break;  // keep drawing the inflation until it is done
+            // Keep drawing the inflation until it is done (and let queued input reach the controller).
+            if (!a.events.empty() || a.session.busy()) break;
           } else if (st.kind == ReplayStep::Kind::Frames) frames_left = st.frames;
+          else if (st.kind == ReplayStep::Kind::Texture) a.ctl.set_texture(static_cast<size_t>(st.frames), st.path);
           else if (st.kind == ReplayStep::Kind::Screenshot) {
             screenshot_now = st.path;
             ++step;
@@ -664,6 +774,7 @@ int main(int argc, char** argv) {
         if (!a.framed && !a.doc.empty()) a.camera.frame(a.doc.model(), a.ctl.view3d);
         a.framed = true;
         a.piece_offset.clear();
+        if (a.selected_piece >= int(a.doc.model().pattern.patches.size())) a.selected_piece = -1;
       }
       if (moved && !a.replaying) {
         const bool on = a.ctl.over_seam(cursor);
@@ -730,6 +841,7 @@ int main(int argc, char** argv) {
     if (!args.frame_stats.empty()) write_frame_stats(a, args.frame_stats, a.drawn_vertices);
     if (status == 0 && !a.replaying && !a.doc.dirty) clear_recovery(a.recovery);
     if (status == 0 && !a.replaying && a.doc.dirty) clear_recovery(a.recovery);  // a clean exit: nothing to recover
+    for (const auto& [path, tex] : a.textures) a.renderer.delete_texture(tex);
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();

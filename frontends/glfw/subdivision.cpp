@@ -1,5 +1,5 @@
-// Reads: the SimMesh's tri, x/y/z. Writes: the refiner (on topology changes), positions_, normals_,
-// triangles_. Serial, on the UI thread, in a fixed order.
+// Reads: the SimMesh's tri, x/y/z, the texture coordinates. Writes: the refiner (on topology changes) and
+// the drawn arrays. Serial, on the window thread, in a fixed order.
 #include "frontends/glfw/subdivision.hpp"
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -15,13 +15,12 @@ using namespace OpenSubdiv;
 
 namespace {
 
-struct Point {
-  float p[3];
-  void Clear(void* = nullptr) { p[0] = p[1] = p[2] = 0.0f; }
-  void AddWithWeight(const Point& s, float w) {
-    p[0] += w * s.p[0];
-    p[1] += w * s.p[1];
-    p[2] += w * s.p[2];
+template <int N>
+struct Value {
+  float p[N];
+  void Clear(void* = nullptr) { std::fill(p, p + N, 0.0f); }
+  void AddWithWeight(const Value& s, float w) {
+    for (int i = 0; i < N; ++i) p[i] += w * s.p[i];
   }
 };
 
@@ -30,22 +29,32 @@ struct Point {
 struct DisplaySurface::Impl {
   std::unique_ptr<Far::TopologyRefiner> refiner;
   std::vector<std::array<int32_t, 3>> tri;  // the topology the refiner was built from
+  SurfaceUV uv;
+  bool has_uv = false;
   int built_level = -1;
-  std::vector<Point> buffer;                // all levels, level 0 first
-  std::vector<int> level_offset;
+  std::vector<Value<3>> vbuf;  // vertex positions, all levels, level 0 first
+  std::vector<int> voff;
+  std::vector<Value<2>> fbuf;  // face-varying (u, v), all levels
+  std::vector<int> foff;
+  std::vector<uint32_t> drawn_vertex;  // per drawn vertex: its refined vertex
 };
 
 DisplaySurface::DisplaySurface() : impl_(std::make_unique<Impl>()) {}
 DisplaySurface::~DisplaySurface() = default;
 
-void DisplaySurface::update(const SimMesh& m, const Eigen::Vector3d& origin, int level, int64_t max_faces) {
+void DisplaySurface::update(const SimMesh& m, const Eigen::Vector3d& origin, int level, const SurfaceUV* uv,
+                            int64_t max_faces) {
+  Impl& im = *impl_;
   level = std::clamp(level, 0, 3);
   while (level > 0 && static_cast<int64_t>(m.num_faces()) << (2 * level) > max_faces) --level;
-  topology_changed_ = impl_->tri != m.tri || impl_->built_level != level;
-  if (topology_changed_) {
-    impl_->tri = m.tri;
-    impl_->built_level = level;
-    impl_->refiner.reset();
+  const bool want_uv = uv && uv->corners.size() == 3 * m.tri.size() && !uv->values.empty();
+  const bool rebuild = im.tri != m.tri || im.built_level != level || im.has_uv != want_uv || (want_uv && !(im.uv == *uv));
+  if (rebuild) {
+    im.tri = m.tri;
+    im.built_level = level;
+    im.has_uv = want_uv;
+    im.uv = want_uv ? *uv : SurfaceUV{};
+    im.refiner.reset();
     if (level > 0 && m.num_faces() > 0) {
       std::vector<int> verts_per_face(m.num_faces(), 3), indices;
       indices.reserve(3 * m.tri.size());
@@ -55,71 +64,129 @@ void DisplaySurface::update(const SimMesh& m, const Eigen::Vector3d& origin, int
       desc.numFaces = m.num_faces();
       desc.numVertsPerFace = verts_per_face.data();
       desc.vertIndicesPerFace = indices.data();
+      Far::TopologyDescriptor::FVarChannel channel;
+      if (want_uv) {
+        channel.numValues = static_cast<int>(im.uv.values.size() / 2);
+        channel.valueIndices = im.uv.corners.data();
+        desc.numFVarChannels = 1;
+        desc.fvarChannels = &channel;
+      }
       Sdc::Options sdc;
       sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+      sdc.SetFVarLinearInterpolation(Sdc::Options::FVAR_LINEAR_ALL);  // the pattern is flat: (u, v) is linear
       using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
-      impl_->refiner.reset(Factory::Create(desc, Factory::Options(Sdc::SCHEME_LOOP, sdc)));
-      if (impl_->refiner) {
+      im.refiner.reset(Factory::Create(desc, Factory::Options(Sdc::SCHEME_LOOP, sdc)));
+      if (im.refiner) {
         Far::TopologyRefiner::UniformOptions uo(level);
         uo.fullTopologyInLastLevel = true;
-        impl_->refiner->RefineUniform(uo);
+        im.refiner->RefineUniform(uo);
       }
     }
-    if (!impl_->refiner) level = 0;
-    impl_->level_offset.assign(1, 0);
-    int total = m.num_vertices();
-    for (int l = 1; l <= level; ++l) {
-      impl_->level_offset.push_back(total);
-      total += impl_->refiner->GetLevel(l).GetNumVertices();
+    if (!im.refiner) im.built_level = 0;
+    const int L = im.built_level;
+    im.voff.assign(1, 0);
+    im.foff.assign(1, 0);
+    int vtotal = m.num_vertices(), ftotal = want_uv ? static_cast<int>(im.uv.values.size() / 2) : 0;
+    for (int l = 1; l <= L; ++l) {
+      im.voff.push_back(vtotal);
+      vtotal += im.refiner->GetLevel(l).GetNumVertices();
+      im.foff.push_back(ftotal);
+      if (want_uv) ftotal += im.refiner->GetLevel(l).GetNumFVarValues(0);
     }
-    impl_->buffer.resize(total);
-    // Faces of the finest level.
+    im.vbuf.resize(vtotal);
+    im.fbuf.resize(ftotal);
+    for (int i = 0; want_uv && i < static_cast<int>(im.uv.values.size() / 2); ++i)
+      im.fbuf[i] = {{im.uv.values[2 * i], im.uv.values[2 * i + 1]}};
+    // The drawn triangles, and which refined vertex each drawn vertex shows.
     triangles_.clear();
-    if (level == 0) {
-      for (const auto& t : m.tri) triangles_.insert(triangles_.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+    im.drawn_vertex.clear();
+    const int nverts = L > 0 ? im.refiner->GetLevel(L).GetNumVertices() : m.num_vertices();
+    if (!want_uv) {
+      im.drawn_vertex.resize(nverts);
+      for (int i = 0; i < nverts; ++i) im.drawn_vertex[i] = static_cast<uint32_t>(i);
+    }
+    auto add_face = [&](const int* fv, const int* fval) {
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t d = static_cast<uint32_t>(want_uv ? fval[k] : fv[k]);
+        if (want_uv) {
+          if (im.drawn_vertex.size() <= d) im.drawn_vertex.resize(d + 1, 0);
+          im.drawn_vertex[d] = static_cast<uint32_t>(fv[k]);
+        }
+        triangles_.push_back(d);
+      }
+    };
+    if (L == 0) {
+      for (size_t f = 0; f < m.tri.size(); ++f) add_face(m.tri[f].data(), want_uv ? &im.uv.corners[3 * f] : nullptr);
     } else {
-      const Far::TopologyLevel& last = impl_->refiner->GetLevel(level);
+      const Far::TopologyLevel& last = im.refiner->GetLevel(L);
       for (int f = 0; f < last.GetNumFaces(); ++f) {
         const Far::ConstIndexArray fv = last.GetFaceVertices(f);
-        triangles_.insert(triangles_.end(), {uint32_t(fv[0]), uint32_t(fv[1]), uint32_t(fv[2])});
+        const int v3[3] = {fv[0], fv[1], fv[2]};
+        if (want_uv) {
+          const Far::ConstIndexArray fval = last.GetFaceFVarValues(f, 0);
+          const int u3[3] = {fval[0], fval[1], fval[2]};
+          add_face(v3, u3);
+        } else {
+          add_face(v3, nullptr);
+        }
       }
     }
   }
-  level_ = impl_->built_level > 0 && impl_->refiner ? impl_->built_level : 0;
+  const int L = im.built_level;
+  level_ = L;
   for (int32_t v = 0; v < m.num_vertices(); ++v)
-    impl_->buffer[v] = {{static_cast<float>(m.x[v] + origin.x()), static_cast<float>(m.y[v] + origin.y()),
-                         static_cast<float>(m.z[v] + origin.z())}};
-  if (level_ > 0) {
-    Far::PrimvarRefiner primvar(*impl_->refiner);
-    for (int l = 1; l <= level_; ++l) {
-      Point* src = impl_->buffer.data() + impl_->level_offset[l - 1];
-      Point* dst = impl_->buffer.data() + impl_->level_offset[l];
+    im.vbuf[v] = {{static_cast<float>(m.x[v] + origin.x()), static_cast<float>(m.y[v] + origin.y()),
+                   static_cast<float>(m.z[v] + origin.z())}};
+  if (L > 0) {
+    Far::PrimvarRefiner primvar(*im.refiner);
+    for (int l = 1; l <= L; ++l) {
+      Value<3>* src = im.vbuf.data() + im.voff[l - 1];
+      Value<3>* dst = im.vbuf.data() + im.voff[l];
       primvar.Interpolate(l, src, dst);
+      if (rebuild && im.has_uv) {
+        Value<2>* fsrc = im.fbuf.data() + im.foff[l - 1];
+        Value<2>* fdst = im.fbuf.data() + im.foff[l];
+        primvar.InterpolateFaceVarying(l, fsrc, fdst, 0);
+      }
     }
   }
-  const int n = level_ > 0 ? impl_->refiner->GetLevel(level_).GetNumVertices() : m.num_vertices();
-  const Point* p = impl_->buffer.data() + impl_->level_offset[level_];
-  positions_.resize(3 * static_cast<size_t>(n));
+  const int n = L > 0 ? im.refiner->GetLevel(L).GetNumVertices() : m.num_vertices();
+  const Value<3>* p = im.vbuf.data() + im.voff[L];
+  vertex_positions_.resize(3 * static_cast<size_t>(n));
   for (int i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) positions_[3 * i + d] = p[i].p[d];
-  // Area-weighted vertex normals.
-  normals_.assign(3 * static_cast<size_t>(n), 0.0f);
+    for (int d = 0; d < 3; ++d) vertex_positions_[3 * i + d] = p[i].p[d];
+  // Area-weighted normals per refined vertex (shared across seams: the surface is smooth there).
+  std::vector<float> vn(3 * static_cast<size_t>(n), 0.0f);
   for (size_t t = 0; t < triangles_.size(); t += 3) {
-    const float* a = &positions_[3 * triangles_[t]];
-    const float* b = &positions_[3 * triangles_[t + 1]];
-    const float* c = &positions_[3 * triangles_[t + 2]];
-    const float u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const uint32_t a = im.drawn_vertex[triangles_[t]], b = im.drawn_vertex[triangles_[t + 1]],
+                   c = im.drawn_vertex[triangles_[t + 2]];
+    const float* pa = &vertex_positions_[3 * a];
+    const float* pb = &vertex_positions_[3 * b];
+    const float* pc = &vertex_positions_[3 * c];
+    const float u[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]}, w[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
     const float cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) normals_[3 * triangles_[t + k] + d] += cr[d];
+    for (uint32_t v : {a, b, c})
+      for (int d = 0; d < 3; ++d) vn[3 * v + d] += cr[d];
   }
   for (int i = 0; i < n; ++i) {
-    float* nn = &normals_[3 * i];
+    float* nn = &vn[3 * i];
     const float len = std::sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
-    if (len > 0) {
-      nn[0] /= len;
-      nn[1] /= len;
-      nn[2] /= len;
+    if (len > 0) nn[0] /= len, nn[1] /= len, nn[2] /= len;
+  }
+  const size_t drawn = im.drawn_vertex.size();
+  positions_.resize(3 * drawn);
+  normals_.resize(3 * drawn);
+  for (size_t i = 0; i < drawn; ++i)
+    for (int d = 0; d < 3; ++d) {
+      positions_[3 * i + d] = vertex_positions_[3 * im.drawn_vertex[i] + d];
+      normals_[3 * i + d] = vn[3 * im.drawn_vertex[i] + d];
+    }
+  if (rebuild) {
+    uvs_.clear();
+    if (im.has_uv) {
+      const Value<2>* q = im.fbuf.data() + im.foff[L];
+      uvs_.resize(2 * drawn);
+      for (size_t i = 0; i < drawn; ++i) uvs_[2 * i] = q[i].p[0], uvs_[2 * i + 1] = q[i].p[1];
     }
   }
 }

@@ -1,11 +1,16 @@
 #pragma once
 // The smooth display surface: Loop subdivision of the cloth mesh with OpenSubdiv's Far refiner (the only
 // translation unit that includes OpenSubdiv). The topology refiner is built when the mesh's triangles
-// change (an operation finished); every frame only the positions are refined, level by level.
+// (or the texture coordinates' layout) change; otherwise only the positions are refined, level by level.
 //
 // Far's uniform refinement keeps each vertex's child at the same index and puts edge children after
 // them, and it emits the four children of each face together, so a refined face's original face is
-// index >> (2 x level) and a chain of original vertices (a seam) maps to a chain of refined ones.
+// index >> (2 x level) and a chain of original vertices (a seam) maps to a chain of refined ones
+// (tests/gui/surface.cpp checks both).
+//
+// Texture coordinates are face-varying: a vertex on a seam has one (u, v) in each of its two patches.
+// With them, the drawn vertices are the refined face-varying values (a seam vertex appears once per
+// patch), each carrying its refined vertex's position and normal.
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
@@ -15,28 +20,39 @@
 
 namespace plushie::gui {
 
+struct SurfaceUV {
+  std::vector<float> values;  // (u, v) per value
+  std::vector<int> corners;   // per original face, 3 value indices
+  bool operator==(const SurfaceUV&) const = default;
+};
+
 class DisplaySurface {
  public:
   DisplaySurface();
   ~DisplaySurface();
 
-  // level 0-3; capped so that the refined surface has at most max_faces triangles.
-  void update(const SimMesh& mesh, const Eigen::Vector3d& origin, int level, int64_t max_faces = 1'500'000);
+  // level 0-3, capped so that the refined surface has at most max_faces triangles; uv may be null.
+  void update(const SimMesh& mesh, const Eigen::Vector3d& origin, int level, const SurfaceUV* uv = nullptr,
+              int64_t max_faces = 1'500'000);
 
   int level() const { return level_; }
-  const std::vector<float>& positions() const { return positions_; }  // world cm, xyz per refined vertex
+  // What is drawn: per drawn vertex xyz (world cm), unit normal, and (u, v) when texture coordinates
+  // were given; triangles index the drawn vertices, 3 per refined face, in refined face order.
+  const std::vector<float>& positions() const { return positions_; }
   const std::vector<float>& normals() const { return normals_; }
-  const std::vector<uint32_t>& triangles() const { return triangles_; }  // 3 per refined face
-  bool topology_changed() const { return topology_changed_; }            // in the last update()
-  // The refined vertices along a chain of original vertices joined by mesh edges.
+  const std::vector<float>& uvs() const { return uvs_; }
+  const std::vector<uint32_t>& triangles() const { return triangles_; }
+  // Per refined vertex, xyz (world cm).
+  const std::vector<float>& vertex_positions() const { return vertex_positions_; }
+  // The refined vertices (indices into vertex_positions) along a chain of original vertices joined by
+  // mesh edges.
   std::vector<uint32_t> refine_chain(const std::vector<int32_t>& chain) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int level_ = 0;
-  bool topology_changed_ = false;
-  std::vector<float> positions_, normals_;
+  std::vector<float> positions_, normals_, uvs_, vertex_positions_;
   std::vector<uint32_t> triangles_;
 };
 

@@ -3,6 +3,11 @@
 // `plushie run` to the very pattern the window exported.
 #include <doctest/doctest.h>
 #include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
 
 #include <cstdlib>
 
@@ -104,4 +109,48 @@ TEST_CASE("plushie-gui replays a session under Xvfb: the model is on screen and 
   CHECK(test::read_file(dir.path / "cli-out" / "pattern.json") == test::read_file(dir.path / "gui-out" / "pattern.json"));
   CHECK(test::read_file(dir.path / "cli-out" / "model.obj") == test::read_file(dir.path / "gui-out" / "model.obj"));
   CHECK_FALSE(std::filesystem::exists(dir.path / "recovery.json"));  // replays never write the recovery file
+}
+
+TEST_CASE("a texture image chosen for a piece is drawn on the model") {
+  REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
+  test::TempDir dir;
+  // A red and blue checker, 64 x 64 pixels in squares of 16.
+  std::vector<unsigned char> px(64 * 64 * 3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const bool red = ((x / 16) + (y / 16)) % 2 == 0;
+      unsigned char* p = &px[(y * 64 + x) * 3];
+      p[0] = red ? 255 : 20;
+      p[1] = 20;
+      p[2] = red ? 20 : 255;
+    }
+  REQUIRE(stbi_write_png((dir.path / "checker.png").string().c_str(), 64, 64, 3, px.data(), 64 * 3));
+  // The shipped session's body stroke, then the texture on the front piece.
+  const nlohmann::json shipped = nlohmann::json::parse(test::read_file(test::source_path("examples/replays/bear-session.json")));
+  const nlohmann::json replay = {{"plushie-replay", 1}, {"window", {1280, 720}},
+                                 {"events", {shipped["events"][0], {{"wait", "idle"}}, {{"texture", "checker.png"}, {"piece", 0}},
+                                             {{"texture", "missing.png"}, {"piece", 1}}, {{"frames", 2}}, {{"screenshot", "textured.png"}}}}};
+  std::ofstream(dir.path / "replay.json") << replay.dump();
+  const int rc = run("cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI
+                     "' --replay replay.json --recovery recovery.json 2> gui.log");
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);  // a missing image is said in the status bar, not fatal
+  const Image img = load_png(dir.path / "textured.png");
+  std::vector<Eigen::Vector2d> stroke;
+  for (const auto& p : shipped["events"][0]["stroke"]) stroke.emplace_back(p[0].get<double>(), p[1].get<double>());
+  int inside_px = 0, reds = 0, blues = 0;
+  for (int y = 40; y < 690; y += 3)
+    for (int x = 4; x < 790; x += 3) {
+      const Eigen::Vector2d q(x, y);
+      if (!inside(stroke, q) || designer::distance_to_polylines(q, {stroke}) < 12) continue;
+      ++inside_px;
+      const Eigen::Vector3i c = img.at(x, y);
+      reds += c[0] > 140 && c[1] < 90 && c[2] < 90;
+      blues += c[2] > 140 && c[0] < 90 && c[1] < 90;
+    }
+  CAPTURE(inside_px);
+  CAPTURE(reds);
+  CAPTURE(blues);
+  CHECK(reds > inside_px / 10);
+  CHECK(blues > inside_px / 10);
 }
