@@ -53,6 +53,9 @@ def main():
         {"texture": "gingham.png", "piece": 0},
         {"frames": 2},
         {"screenshot": "designer-texture.png"},
+        {"key": "P"},
+        {"frames": 2},
+        {"screenshot": "designer-pages.png"},
     ]
     write("bear-tour.json", tour)
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))

@@ -201,6 +201,8 @@ void Controller::handle(const InputEvent& e) {
         subdivision = e.key - '0';
       } else if (!ctrl && e.key == 'C') {
         connectors = !connectors;
+      } else if (!ctrl && e.key == 'P') {
+        show_pages = !show_pages;
       } else if (!ctrl && e.key == 'F') {
         camera_.frame(doc_.model(), view3d);
       }

@@ -8,6 +8,7 @@
 //   wheel                       zoom about the cursor
 //   Ctrl+Z / Ctrl+Shift+Z       undo / redo    Ctrl+S: save     Esc: cancel the running operation
 //   F1 or H                     help overlay   0-3: display subdivision level    C: connector lines
+//   P                           the 2D view shows the printable pages (docs/ops/print.md's layout)
 #include <Eigen/Core>
 #include <algorithm>
 #include <map>
@@ -68,6 +69,7 @@ class Controller {
   void set_status(std::string s) { status_ = std::move(s); }
   bool show_help = false;
   bool connectors = false;
+  bool show_pages = false;  // the 2D view shows the printable pages instead of the pieces in a row
   // Texture images chosen for pieces (patch id -> PNG path); display only, drawn by the window.
   std::map<int32_t, std::string> piece_texture;
   // Puts an image on piece `index` (0-based, pattern order), or removes it when path is empty.

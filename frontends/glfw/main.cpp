@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -63,7 +64,8 @@ const char* kHelp =
     "Mouse: right drag orbit, middle or shift+right drag pan, wheel zoom\n"
     "2D pattern view (right): left drag moves a piece, right drag pans, wheel zooms\n"
     "Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Esc cancel,\n"
-    "      0-3 subdivision level, C connector lines, F frame the model, F1 or H this help";
+    "      0-3 subdivision level, C connector lines, P printable pages in the 2D view,\n"
+    "      F frame the model, F1 or H this help";
 
 // Patch colours (the paper's pastel cloth).
 const float kPalette[][3] = {{0.95f, 0.72f, 0.55f}, {0.62f, 0.78f, 0.95f}, {0.70f, 0.90f, 0.62f}, {0.96f, 0.86f, 0.50f},
@@ -104,6 +106,9 @@ struct App {
   uint64_t uv_revision = ~0ull;
   std::map<std::string, unsigned> textures;  // image path -> GL texture (0: could not be read)
   int selected_piece = -1;
+  std::optional<print::PrintJob> print_job;  // the printable layout shown with P
+  uint64_t print_revision = ~0ull;
+  bool pages_fitted = false, showing_pages = false;
   std::string texture_box;  // what the display surface was last refined from  // largest cloth mesh drawn (frame statistics)
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
@@ -176,12 +181,14 @@ unsigned texture_for(App& a, const std::string& path) {
   auto it = a.textures.find(path);
   if (it != a.textures.end()) return it->second;
   int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 4);
+  // The size first, so a huge image is refused before it is decoded.
+  const bool readable = stbi_info(path.c_str(), &w, &h, &n) != 0;
+  unsigned char* px = readable && w <= 8192 && h <= 8192 ? stbi_load(path.c_str(), &w, &h, &n, 4) : nullptr;
   unsigned tex = 0;
-  if (!px) {
-    a.ctl.set_status("texture: cannot read " + path + " (" + (stbi_failure_reason() ? stbi_failure_reason() : "?") + ")");
-  } else if (w > 8192 || h > 8192) {
+  if (readable && (w > 8192 || h > 8192)) {
     a.ctl.set_status("texture: " + path + " is larger than 8192 x 8192 pixels");
+  } else if (!px) {
+    a.ctl.set_status("texture: cannot read " + path + " (" + (stbi_failure_reason() ? stbi_failure_reason() : "?") + ")");
   } else {
     tex = a.renderer.make_texture(px, w, h);
   }
@@ -281,6 +288,64 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   a.renderer.draw_lines(a.seam_xyz, {0.35f, 0.22f, 0.15f}, clip);
 }
 
+// The 2D view in page mode: the printable pattern's pages side by side, as pattern.pdf will print them
+// (pieces turned and placed, tiles clipped to their windows, test squares, seam numbers).
+void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
+  if (a.doc.empty()) return;
+  if (!a.print_job || a.print_revision != a.doc.revision()) {
+    try {
+      const auto& design = a.doc.state().design;
+      const print::PrintOptions opt =
+          design.print.is_null() ? print::PrintOptions{} : print::read_print_options(design.print, "$.print");
+      a.print_job = print::make_print_job(a.doc.model(), opt, "design");
+      a.print_revision = a.doc.revision();
+      a.pages_fitted = false;
+    } catch (const std::exception& e) {
+      a.ctl.set_status(std::string("pages: ") + e.what());
+      a.ctl.show_pages = false;
+      return;
+    }
+  }
+  const print::PrintJob& job = *a.print_job;
+  const double W = job.layout.format.width, H = job.layout.format.height, gap = 2.0;
+  const size_t n = job.layout.pages.size();
+  if (!a.pages_fitted) {
+    a.view2d_center = {0.5 * (n * (W + gap) - gap), 0.5 * H};
+    a.view2d_scale = 0.9 * std::min(vp.width / std::max(n * (W + gap), 1.0), vp.height / H);
+    a.pages_fitted = true;
+  }
+  auto screen = [&](size_t page, const Eigen::Vector2d& q) {  // page cm, y down
+    return ImVec2(float(vp.x + 0.5 * vp.width + (page * (W + gap) + q.x() - a.view2d_center.x()) * a.view2d_scale),
+                  float(vp.y + 0.5 * vp.height + (q.y() - a.view2d_center.y()) * a.view2d_scale));
+  };
+  for (size_t pi = 0; pi < n; ++pi) {
+    const print::Page& page = job.layout.pages[pi];
+    dl->AddRectFilled(screen(pi, {0, 0}), screen(pi, {W, H}), IM_COL32(255, 255, 255, 255));
+    dl->AddRect(screen(pi, {0, 0}), screen(pi, {W, H}), IM_COL32(150, 150, 150, 255));
+    dl->AddRect(screen(pi, page.test_square.min()), screen(pi, page.test_square.max()), IM_COL32(60, 60, 60, 255));
+    const std::string label = std::to_string(pi + 1);
+    const ImVec2 corner = screen(pi, {0, 0});
+    dl->AddText(ImVec2(corner.x, corner.y - 16), IM_COL32(90, 90, 90, 255), ("page " + label).c_str());
+    for (const print::Placement& item : page.items) {
+      const print::Piece& piece = job.pieces[item.piece];
+      const Eigen::AlignedBox2d clip = item.clip ? *item.clip : Eigen::AlignedBox2d(Eigen::Vector2d(0, 0), Eigen::Vector2d(W, H));
+      dl->PushClipRect(screen(pi, clip.min()), screen(pi, clip.max()), true);
+      auto loop = [&](const Polyline2& l, ImU32 col, float width) {
+        std::vector<ImVec2> pts;
+        for (const auto& q : l) pts.push_back(screen(pi, print::to_page(piece, item, q)));
+        dl->AddPolyline(pts.data(), int(pts.size()), col, ImDrawFlags_Closed, width);
+      };
+      for (const auto& l : piece.cut) loop(l, IM_COL32(30, 30, 30, 255), 1.5f);
+      for (const auto& l : piece.sewing) loop(l, IM_COL32(120, 120, 200, 255), 1.0f);
+      for (const auto& side : piece.sides) {
+        const std::string num = std::to_string(side.seam_id);
+        dl->AddText(screen(pi, print::to_page(piece, item, side.label_at)), IM_COL32(40, 40, 40, 255), num.c_str());
+      }
+      dl->PopClipRect();
+    }
+  }
+}
+
 // The 2D pattern view, drawn with ImGui's draw list: pieces side by side (left drag moves one), seam
 // numbers on both sides, and the connector lines of Figure 8.
 void draw_2d(App& a, const Viewport& vp) {
@@ -294,6 +359,23 @@ void draw_2d(App& a, const Viewport& vp) {
   dl->AddRectFilled(ImVec2(float(vp.x), float(vp.y)), ImVec2(float(vp.x + vp.width), float(vp.y + vp.height)),
                     IM_COL32(255, 255, 252, 255));
   const auto& patches = m.pattern.patches;
+  if (a.ctl.show_pages != a.showing_pages) {  // switched: fit the new contents to the view
+    a.showing_pages = a.ctl.show_pages;
+    a.pages_fitted = false;
+    a.piece_offset.clear();
+    a.laid_out_revision = ~0ull;
+  }
+  if (a.ctl.show_pages) {
+    draw_pages(a, vp, dl);
+    if (ImGui::IsWindowHovered()) {
+      ImGuiIO& io = ImGui::GetIO();
+      if (io.MouseWheel != 0) a.view2d_scale *= std::pow(1.15, io.MouseWheel);
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Left))
+        a.view2d_center -= Eigen::Vector2d(io.MouseDelta.x, io.MouseDelta.y) / a.view2d_scale;
+    }
+    ImGui::End();
+    return;
+  }
   if (a.laid_out_revision != a.doc.revision() && a.piece_offset.size() != patches.size()) {
     // Automatic layout: pieces in a row, left to right, with a 2 cm gap.
     a.piece_offset.clear();
@@ -503,6 +585,10 @@ void draw_toolbar(App& a, int width) {
   ImGui::SliderInt("smooth", &a.ctl.subdivision, 0, 3);
   ImGui::SameLine();
   ImGui::Checkbox("connectors", &a.ctl.connectors);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(a.doc.empty());
+  ImGui::Checkbox("pages", &a.ctl.show_pages);
+  ImGui::EndDisabled();
   ImGui::SameLine();
   if (ImGui::Button("?")) a.ctl.show_help = !a.ctl.show_help;
   ImGui::End();

@@ -187,6 +187,20 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   undo.mods = kModCtrl | kModShift;
   ctl.handle(undo);
   CHECK_FALSE(doc.empty());
+  InputEvent key;
+  key.type = InputEvent::Type::Key;
+  key.key = 'P';
+  ctl.handle(key);
+  CHECK(ctl.show_pages);
+  key.key = '1';
+  ctl.handle(key);
+  CHECK(ctl.subdivision == 1);
+  // Textures go on pieces by index; a piece that is not there is said, not faked.
+  CHECK(ctl.set_texture(0, "fabric.png"));
+  CHECK(ctl.piece_texture.at(doc.model().pattern.patches[0].id) == "fabric.png");
+  CHECK_FALSE(ctl.set_texture(9, "fabric.png"));
+  CHECK(ctl.set_texture(0, ""));
+  CHECK(ctl.piece_texture.empty());
 }
 
 TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels cleanly") {

@@ -129,7 +129,8 @@ TEST_CASE("a texture image chosen for a piece is drawn on the model") {
   const nlohmann::json shipped = nlohmann::json::parse(test::read_file(test::source_path("examples/replays/bear-session.json")));
   const nlohmann::json replay = {{"plushie-replay", 1}, {"window", {1280, 720}},
                                  {"events", {shipped["events"][0], {{"wait", "idle"}}, {{"texture", "checker.png"}, {"piece", 0}},
-                                             {{"texture", "missing.png"}, {"piece", 1}}, {{"frames", 2}}, {{"screenshot", "textured.png"}}}}};
+                                             {{"texture", "missing.png"}, {"piece", 1}}, {{"key", "P"}}, {{"frames", 2}},
+                                             {{"screenshot", "textured.png"}}}}};
   std::ofstream(dir.path / "replay.json") << replay.dump();
   const int rc = run("cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI
                      "' --replay replay.json --recovery recovery.json 2> gui.log");
@@ -153,4 +154,14 @@ TEST_CASE("a texture image chosen for a piece is drawn on the model") {
   CAPTURE(blues);
   CHECK(reds > inside_px / 10);
   CHECK(blues > inside_px / 10);
+  // P: the 2D view shows the printable pages, pure white on its off-white background.
+  const designer::Viewport view3d = designer::layout_view3d(img.w, img.h);
+  int area = 0, paper = 0;
+  for (int y = view3d.y + 2; y < view3d.y + view3d.height - 2; y += 3)
+    for (int x = view3d.width + 8; x < img.w - 2; x += 3) {
+      ++area;
+      paper += img.at(x, y) == Eigen::Vector3i(255, 255, 255);
+    }
+  CAPTURE(paper);
+  CHECK(paper > area / 20);
 }
