@@ -79,7 +79,11 @@ struct App {
   Session session{doc, registry};
   Controller ctl{doc, session, camera, registry};
   gui::Renderer renderer;
-  gui::DisplaySurface surface;
+  gui::SurfaceWorker surfaces;  // refines the display surface off the window thread
+  uint64_t requested_key = ~0ull, request_serial = 0, uploaded_serial = 0;
+  int shown_level = 0;
+  size_t shown_triangles = 0;
+  std::shared_ptr<const SimMesh> doc_mesh;  // the document's mesh, shared with the surface worker
   std::deque<InputEvent> events;
   double split = 0.62;  // 3D view's share of the width
   // 2D view
@@ -97,19 +101,17 @@ struct App {
   std::vector<double> frame_ms;
   std::vector<bool> frame_busy;
   std::vector<double> work_ms;  // per frame: the window thread's work before the buffer swap
-  std::vector<double> logic_ms;  // per frame: input, session, ImGui, display refinement (no GL calls)
+  std::vector<double> logic_ms;  // per frame: input, session, ImGui, the surface request (no GL calls)
   double refine_ms = 0.0, gl_start_ms = 0.0;
-  int drawn_vertices = 0;
-  uint64_t surface_key = ~0ull;
-  std::vector<float> face_rgb, seam_xyz;  // per original face; seam segments on the display surface
-  gui::SurfaceUV uv;                      // the document pattern's (u, v), face-varying
+  int drawn_vertices = 0;  // largest cloth mesh drawn (frame statistics)
+  std::shared_ptr<const gui::SurfaceUV> uv;  // the document pattern's (u, v), face-varying
   uint64_t uv_revision = ~0ull;
   std::map<std::string, unsigned> textures;  // image path -> GL texture (0: could not be read)
   int selected_piece = -1;
   std::optional<print::PrintJob> print_job;  // the printable layout shown with P
   uint64_t print_revision = ~0ull;
   bool pages_fitted = false, showing_pages = false;
-  std::string texture_box;  // what the display surface was last refined from  // largest cloth mesh drawn (frame statistics)
+  std::string texture_box;
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
 };
@@ -197,12 +199,12 @@ unsigned texture_for(App& a, const std::string& path) {
   return tex;
 }
 
-void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
+// sync: wait for the display surface of the newest shape (screenshots), else draw the newest one made.
+void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = false) {
   auto live = a.session.live();
   const Model& doc_model = a.doc.model();
   const SimMesh& mesh = live ? live->mesh : doc_model.mesh;
   a.drawn_vertices = std::max(a.drawn_vertices, mesh.num_vertices());
-  const Eigen::Vector3d origin = live ? live->origin : doc_model.origin;
   glViewport(int(vp.x * fb_scale), int(fb_h - (vp.y + vp.height) * fb_scale), int(vp.width * fb_scale),
              int(vp.height * fb_scale));
   glEnable(GL_SCISSOR_TEST);
@@ -211,44 +213,63 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
   glClearColor(0.97f, 0.96f, 0.93f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glDisable(GL_SCISSOR_TEST);
-  if (mesh.num_faces() == 0) return;
-  // Refine and upload only when the shape or the level changed: a chunk of solver steps takes longer
-  // than a frame at high resolutions, and an idle model does not change at all.
+  // A new shape (or level) goes to the surface worker; the window draws the newest arrays it has made,
+  // so refining never costs a frame.
   const uint64_t key = (live ? live->serial : 0) * 1000003ull + a.doc.revision() * 31ull + uint64_t(a.ctl.subdivision);
-  const bool changed = key != a.surface_key;
   const bool new_topology = live && live->mesh.num_faces() != doc_model.mesh.num_faces();
   if (a.uv_revision != a.doc.revision()) {
     // Face-varying (u, v): every pattern vertex of every patch is a value; faces are in patch order.
-    a.uv = {};
+    auto uv = std::make_shared<gui::SurfaceUV>();
     int base = 0;
     for (const Patch& p : doc_model.pattern.patches) {
       const auto all = p.all_uv();
-      for (const auto& q : all) a.uv.values.insert(a.uv.values.end(), {float(q.x()), float(q.y())});
-      for (const auto& t : p.triangles()) a.uv.corners.insert(a.uv.corners.end(), {base + t[0], base + t[1], base + t[2]});
+      for (const auto& q : all) uv->values.insert(uv->values.end(), {float(q.x()), float(q.y())});
+      for (const auto& t : p.triangles()) uv->corners.insert(uv->corners.end(), {base + t[0], base + t[1], base + t[2]});
       base += static_cast<int>(all.size());
     }
+    a.uv = std::move(uv);
+    a.doc_mesh = std::make_shared<SimMesh>(doc_model.mesh);
     a.uv_revision = a.doc.revision();
   }
-  if (changed) {
+  if (key != a.requested_key && mesh.num_faces() > 0) {
     const auto t0 = Clock::now();
-    a.surface.update(mesh, origin, a.ctl.subdivision, new_topology ? nullptr : &a.uv);
-    a.surface_key = key;
+    gui::SurfaceRequest r;
+    r.mesh = live ? std::shared_ptr<const SimMesh>(live, &live->mesh) : a.doc_mesh;
+    r.origin = live ? live->origin : doc_model.origin;
+    r.level = a.ctl.subdivision;
+    // The live shape of a new model has no pattern yet: one colour, no seams, no textures.
+    r.doc_revision = new_topology ? ~0ull : a.doc.revision();
+    if (new_topology) {
+      r.face_rgb.resize(3 * static_cast<size_t>(mesh.num_faces()));
+      for (size_t i = 0; i < r.face_rgb.size(); i += 3) r.face_rgb[i] = 0.95f, r.face_rgb[i + 1] = 0.72f, r.face_rgb[i + 2] = 0.55f;
+    } else {
+      r.uv = a.uv;
+      r.face_rgb = face_colors(doc_model, mesh.num_faces());
+      for (const Seam& seam : doc_model.pattern.seams) {
+        const Patch& p = doc_model.pattern.patch(seam.sides[0].patch);
+        std::vector<int32_t> chain;
+        for (int32_t i : seam.sides[0].vertices) chain.push_back(p.vertex3d(i));
+        r.seams.push_back(std::move(chain));
+      }
+    }
+    a.request_serial = a.surfaces.request(std::move(r));
+    a.requested_key = key;
     a.refine_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   }
+  if (mesh.num_faces() == 0) return;
+  if (sync) a.surfaces.wait(a.request_serial);
+  const auto shown = a.surfaces.latest();
+  if (!shown) return;
+  const bool upload = shown->serial != a.uploaded_serial;
+  a.uploaded_serial = shown->serial;
+  a.shown_level = shown->level;
+  a.shown_triangles = shown->triangles.size() / 3;
   const Eigen::Matrix4f clip = a.camera.clip_matrix(vp);
   const Eigen::Matrix3f view_t = a.camera.view.basis().transpose().cast<float>();
-  // The live shape of a create has the patches of the model being made; colour by the committed pattern
-  // when the face counts agree, else one colour.
-  if (changed) {
-    a.face_rgb = new_topology ? std::vector<float>(3 * static_cast<size_t>(mesh.num_faces()), 0.95f)
-                              : face_colors(doc_model, mesh.num_faces());
-    if (new_topology)
-      for (size_t i = 0; i < a.face_rgb.size(); i += 3) a.face_rgb[i + 1] = 0.72f, a.face_rgb[i + 2] = 0.55f;
-  }
   std::vector<gui::TexturedRange> textured;
-  if (!new_topology && !a.surface.uvs().empty()) {
+  if (shown->doc_revision == a.doc.revision() && !shown->uvs.empty()) {
     uint32_t first = 0;
-    const uint32_t scale = 1u << (2 * a.surface.level());
+    const uint32_t scale = 1u << (2 * shown->level);
     for (const Patch& p : doc_model.pattern.patches) {
       const uint32_t count = static_cast<uint32_t>(p.triangles().size()) * scale;
       auto it = a.ctl.piece_texture.find(p.id);
@@ -269,23 +290,9 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale) {
       first += count;
     }
   }
-  a.renderer.draw_surface(a.surface, a.face_rgb, clip, view_t, changed, textured);
-  // Seams along the smoothed surface (the committed pattern's seams, when it matches what is drawn).
-  if (changed) a.seam_xyz.clear();
-  if (changed && !new_topology) {
-    std::vector<float>& lines = a.seam_xyz;
-    const auto& pos = a.surface.vertex_positions();
-    for (const Seam& seam : doc_model.pattern.seams) {
-      const Patch& p = doc_model.pattern.patch(seam.sides[0].patch);
-      std::vector<int32_t> chain;
-      for (int32_t i : seam.sides[0].vertices) chain.push_back(p.vertex3d(i));
-      const auto fine = a.surface.refine_chain(chain);
-      for (size_t i = 0; i + 1 < fine.size(); ++i)
-        for (uint32_t v : {fine[i], fine[i + 1]}) lines.insert(lines.end(), {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]});
-    }
-  }
+  a.renderer.draw_surface(*shown, clip, view_t, upload, textured);
   glLineWidth(2.0f);
-  a.renderer.draw_lines(a.seam_xyz, {0.35f, 0.22f, 0.15f}, clip);
+  a.renderer.draw_lines(shown->seam_xyz, {0.35f, 0.22f, 0.15f}, clip);
 }
 
 // The 2D view in page mode: the printable pattern's pages side by side, as pattern.pdf will print them
@@ -723,8 +730,8 @@ void write_frame_stats(const App& a, const std::string& path, int vertices) {
   };
   const nlohmann::json stats = {
       {"cloth_vertices", vertices},
-      {"subdivision_level", a.surface.level()},
-      {"display_triangles", a.surface.triangles().size() / 3},
+      {"subdivision_level", a.shown_level},
+      {"display_triangles", a.shown_triangles},
       {"while_solving", {{"frame", split(a.frame_ms, true)}, {"window_thread_work", split(a.work_ms, true)},
                          {"window_logic", split(a.logic_ms, true)}}},
       {"idle", {{"frame", split(a.frame_ms, false)}, {"window_thread_work", split(a.work_ms, false)},
@@ -880,7 +887,7 @@ int main(int argc, char** argv) {
       glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
       a.gl_start_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       a.refine_ms = 0.0;
-      draw_3d(a, a.ctl.view3d, fh, fb_scale);
+      draw_3d(a, a.ctl.view3d, fh, fb_scale, !screenshot_now.empty());
       a.logic_ms.push_back(a.gl_start_ms + a.refine_ms);
       glViewport(0, 0, fw, fh);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -898,7 +905,7 @@ int main(int argc, char** argv) {
         // The final frame, drawn once more into the back buffer for the file.
         glViewport(0, 0, fw, fh);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        draw_3d(a, a.ctl.view3d, fh, fb_scale);
+        draw_3d(a, a.ctl.view3d, fh, fb_scale, true);
         glViewport(0, 0, fw, fh);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (!write_screenshot(window, args.screenshot)) {

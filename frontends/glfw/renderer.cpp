@@ -124,24 +124,25 @@ bool Renderer::init(std::string& error) {
   return true;
 }
 
-void Renderer::draw_surface(const DisplaySurface& s, const std::vector<float>& face_rgb, const Eigen::Matrix4f& clip,
-                            const Eigen::Matrix3f& view_t, bool upload, const std::vector<TexturedRange>& textured) {
-  if (s.triangles().empty() || face_rgb.empty()) return;
+void Renderer::draw_surface(const SurfaceArrays& s, const Eigen::Matrix4f& clip, const Eigen::Matrix3f& view_t,
+                            bool upload, const std::vector<TexturedRange>& textured) {
+  const std::vector<float>& face_rgb = s.face_rgb;
+  if (s.triangles.empty() || face_rgb.empty()) return;
   glBindVertexArray(vao_);
   if (upload) {
     glBindBuffer(GL_ARRAY_BUFFER, pos_vbo_);
-    glBufferData(GL_ARRAY_BUFFER, s.positions().size() * sizeof(float), s.positions().data(), GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, s.positions.size() * sizeof(float), s.positions.data(), GL_STREAM_DRAW);
     glBindBuffer(GL_ARRAY_BUFFER, nrm_vbo_);
-    glBufferData(GL_ARRAY_BUFFER, s.normals().size() * sizeof(float), s.normals().data(), GL_STREAM_DRAW);
-    if (!s.uvs().empty()) {
+    glBufferData(GL_ARRAY_BUFFER, s.normals.size() * sizeof(float), s.normals.data(), GL_STREAM_DRAW);
+    if (!s.uvs.empty()) {
       glBindBuffer(GL_ARRAY_BUFFER, uv_vbo_);
-      glBufferData(GL_ARRAY_BUFFER, s.uvs().size() * sizeof(float), s.uvs().data(), GL_STREAM_DRAW);
+      glBufferData(GL_ARRAY_BUFFER, s.uvs.size() * sizeof(float), s.uvs.data(), GL_STREAM_DRAW);
       glEnableVertexAttribArray(2);
     } else {
       glDisableVertexAttribArray(2);
     }
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, s.triangles().size() * sizeof(uint32_t), s.triangles().data(), GL_STREAM_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, s.triangles.size() * sizeof(uint32_t), s.triangles.data(), GL_STREAM_DRAW);
     glBindBuffer(GL_TEXTURE_BUFFER, color_tbo_);
     glBufferData(GL_TEXTURE_BUFFER, face_rgb.size() * sizeof(float), face_rgb.data(), GL_STREAM_DRAW);
   }
@@ -153,13 +154,13 @@ void Renderer::draw_surface(const DisplaySurface& s, const std::vector<float>& f
   glUniformMatrix3fv(glGetUniformLocation(surface_program_, "view_t"), 1, GL_FALSE, view_t.data());
   glUniform1i(glGetUniformLocation(surface_program_, "face_rgb"), 0);
   glUniform1i(glGetUniformLocation(surface_program_, "image"), 1);
-  glUniform1i(glGetUniformLocation(surface_program_, "level"), s.level());
+  glUniform1i(glGetUniformLocation(surface_program_, "level"), s.level);
   glEnable(GL_DEPTH_TEST);
   const GLint base = glGetUniformLocation(surface_program_, "face_base");
   const GLint tex_on = glGetUniformLocation(surface_program_, "textured");
   const GLint box = glGetUniformLocation(surface_program_, "uv_box");
   // Coloured faces in one call, or in the gaps between textured ranges (sorted by first face).
-  const uint32_t faces = static_cast<uint32_t>(s.triangles().size() / 3);
+  const uint32_t faces = static_cast<uint32_t>(s.triangles.size() / 3);
   auto draw = [&](uint32_t first, uint32_t count) {
     if (count == 0) return;
     glUniform1i(base, static_cast<GLint>(first));
@@ -168,7 +169,7 @@ void Renderer::draw_surface(const DisplaySurface& s, const std::vector<float>& f
   };
   uint32_t next = 0;
   for (const TexturedRange& r : textured) {
-    if (s.uvs().empty() || r.first_face < next || r.first_face + r.face_count > faces) continue;
+    if (s.uvs.empty() || r.first_face < next || r.first_face + r.face_count > faces) continue;
     glUniform1i(tex_on, 0);
     draw(next, r.first_face - next);
     glActiveTexture(GL_TEXTURE1);

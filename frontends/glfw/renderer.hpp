@@ -23,9 +23,8 @@ class Renderer {
   // rgb per original face (3 floats each).
   // upload: the surface or the colours changed since the last call (else the buffers are reused).
   // textured: patches drawn with an image instead of their colour (needs the surface's uvs).
-  void draw_surface(const DisplaySurface& surface, const std::vector<float>& face_rgb, const Eigen::Matrix4f& clip,
-                    const Eigen::Matrix3f& view_basis_t, bool upload = true,
-                    const std::vector<TexturedRange>& textured = {});
+  void draw_surface(const SurfaceArrays& surface, const Eigen::Matrix4f& clip, const Eigen::Matrix3f& view_basis_t,
+                    bool upload = true, const std::vector<TexturedRange>& textured = {});
   // An RGBA image as a mipmapped texture; 0 on failure.
   unsigned make_texture(const unsigned char* rgba, int width, int height);
   void delete_texture(unsigned texture);

@@ -1,5 +1,6 @@
 // Reads: the SimMesh's tri, x/y/z, the texture coordinates. Writes: the refiner (on topology changes) and
-// the drawn arrays. Serial, on the window thread, in a fixed order.
+// the drawn arrays. Serial, in a fixed order: DisplaySurface on whichever thread owns it (SurfaceWorker's
+// own thread in the window), so the result does not depend on threads.
 #include "frontends/glfw/subdivision.hpp"
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -206,6 +207,69 @@ std::vector<uint32_t> DisplaySurface::refine_chain(const std::vector<int32_t>& c
     cur.swap(next);
   }
   return cur;
+}
+
+SurfaceWorker::SurfaceWorker() { thread_ = std::thread([this] { run(); }); }
+
+SurfaceWorker::~SurfaceWorker() {
+  {
+    std::lock_guard lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+uint64_t SurfaceWorker::request(SurfaceRequest r) {
+  std::lock_guard lock(mu_);
+  pending_ = std::move(r);
+  pending_serial_ = ++next_serial_;
+  cv_.notify_all();
+  return pending_serial_;
+}
+
+std::shared_ptr<const SurfaceArrays> SurfaceWorker::latest() const {
+  std::lock_guard lock(mu_);
+  return latest_;
+}
+
+void SurfaceWorker::wait(uint64_t serial) const {
+  std::unique_lock lock(mu_);
+  cv_.wait(lock, [&] { return stop_ || (latest_ && latest_->serial >= serial); });
+}
+
+void SurfaceWorker::run() {
+  for (;;) {
+    SurfaceRequest r;
+    uint64_t serial = 0;
+    {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock, [&] { return stop_ || pending_.has_value(); });
+      if (stop_) return;
+      r = std::move(*pending_);
+      pending_.reset();
+      serial = pending_serial_;
+    }
+    surface_.update(*r.mesh, r.origin, r.level, r.uv.get());
+    auto out = std::make_shared<SurfaceArrays>();
+    out->serial = serial;
+    out->doc_revision = r.doc_revision;
+    out->level = surface_.level();
+    out->positions = surface_.positions();
+    out->normals = surface_.normals();
+    out->uvs = surface_.uvs();
+    out->triangles = surface_.triangles();
+    out->face_rgb = std::move(r.face_rgb);
+    const auto& pos = surface_.vertex_positions();
+    for (const auto& chain : r.seams) {
+      const auto fine = surface_.refine_chain(chain);
+      for (size_t i = 0; i + 1 < fine.size(); ++i)
+        for (uint32_t v : {fine[i], fine[i + 1]}) out->seam_xyz.insert(out->seam_xyz.end(), {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]});
+    }
+    std::lock_guard lock(mu_);
+    latest_ = std::move(out);
+    cv_.notify_all();
+  }
 }
 
 }  // namespace plushie::gui

@@ -12,8 +12,12 @@
 // With them, the drawn vertices are the refined face-varying values (a seam vertex appears once per
 // patch), each carrying its refined vertex's position and normal.
 #include <Eigen/Core>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include "engine/core/sim_mesh.hpp"
@@ -54,6 +58,48 @@ class DisplaySurface {
   int level_ = 0;
   std::vector<float> positions_, normals_, uvs_, vertex_positions_;
   std::vector<uint32_t> triangles_;
+};
+
+// What the window draws of one refined shape: a copy, so it can be made on another thread.
+struct SurfaceArrays {
+  uint64_t serial = 0;        // the request it answers
+  uint64_t doc_revision = 0;  // the document revision whose pattern it was made with (~0: a new topology)
+  int level = 0;
+  std::vector<float> positions, normals, uvs, face_rgb;
+  std::vector<uint32_t> triangles;
+  std::vector<float> seam_xyz;  // pairs of points along the seams, on the refined surface
+};
+
+struct SurfaceRequest {
+  std::shared_ptr<const SimMesh> mesh;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  int level = 0;
+  std::shared_ptr<const SurfaceUV> uv;         // null: none
+  std::vector<std::vector<int32_t>> seams;     // chains of mesh vertices
+  std::vector<float> face_rgb;                 // passed through to the arrays
+  uint64_t doc_revision = 0;
+};
+
+// Refines shapes on its own thread, so a new shape never costs the window a frame: request() replaces
+// whatever was still waiting (only the newest shape matters) and latest() returns the newest arrays made.
+class SurfaceWorker {
+ public:
+  SurfaceWorker();
+  ~SurfaceWorker();
+  uint64_t request(SurfaceRequest r);  // its serial
+  std::shared_ptr<const SurfaceArrays> latest() const;
+  void wait(uint64_t serial) const;    // until the arrays of that request (or a later one) exist
+
+ private:
+  void run();
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  std::optional<SurfaceRequest> pending_;
+  uint64_t next_serial_ = 0, pending_serial_ = 0;
+  std::shared_ptr<const SurfaceArrays> latest_;
+  bool stop_ = false;
+  DisplaySurface surface_;  // the worker's: its refiner survives between shapes of one topology
+  std::thread thread_;
 };
 
 }  // namespace plushie::gui
