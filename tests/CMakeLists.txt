@@ -30,5 +30,6 @@ if(TARGET plushie-gui)
     PLUSHIE_GUI="$<TARGET_FILE:plushie-gui>" PLUSHIE_CLI="$<TARGET_FILE:plushie>")
   target_include_directories(plushie_gui_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(plushie_gui_tests plushie-gui plushie)
-  doctest_discover_tests(plushie_gui_tests)
+  # One X server at a time: xvfb-run -a picks a free display, but two started together can pick the same.
+  doctest_discover_tests(plushie_gui_tests PROPERTIES RESOURCE_LOCK xvfb)
 endif()
