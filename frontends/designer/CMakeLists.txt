@@ -7,6 +7,7 @@ add_library(plushie_designer
   session.cpp
   controller.cpp
   replay.cpp
+  pages.cpp
 )
 target_include_directories(plushie_designer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(plushie_designer PUBLIC plushie_ops)
+target_link_libraries(plushie_designer PUBLIC plushie_ops plushie_print)

@@ -18,6 +18,14 @@ void Document::commit(nlohmann::json op, Model model, OpReport report) {
   dirty = true;
 }
 
+void Document::set_print(nlohmann::json print) {
+  undo_.push_back(state_);
+  redo_.clear();
+  state_.design.print = std::move(print);
+  ++revision_;
+  dirty = true;
+}
+
 bool Document::undo() {
   if (undo_.empty()) return false;
   redo_.push_back(std::move(state_));

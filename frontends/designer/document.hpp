@@ -29,6 +29,9 @@ class Document {
 
   // A finished operation: its JSON (appended to the design) and the model and report it gave.
   void commit(nlohmann::json op, Model model, OpReport report);
+  // The design's printable-pattern options (its "print" object, docs/design-file.md), as an undoable
+  // change; the caller has checked them.
+  void set_print(nlohmann::json print);
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
   bool undo();

@@ -32,6 +32,7 @@
 #include "engine/io/export.hpp"
 #include "engine/print/print.hpp"
 #include "frontends/designer/controller.hpp"
+#include "frontends/designer/pages.hpp"
 #include "frontends/designer/replay.hpp"
 #include "frontends/glfw/renderer.hpp"
 #include "frontends/glfw/subdivision.hpp"
@@ -111,6 +112,9 @@ struct App {
   std::optional<print::PrintJob> print_job;  // the printable layout shown with P
   uint64_t print_revision = ~0ull;
   bool pages_fitted = false, showing_pages = false;
+  // A piece being dragged on the pages: its page and placement, and how far it has moved (page cm).
+  int drag_page = -1, drag_item = -1;
+  Eigen::Vector2d drag_delta{0, 0};
   std::string texture_box;
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
@@ -295,6 +299,48 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
   a.renderer.draw_lines(shown->seam_xyz, {0.35f, 0.22f, 0.15f}, clip);
 }
 
+// Pages mode: which page a view point is on, in page cm (y down).
+std::pair<int, Eigen::Vector2d> page_point(const App& a, const Viewport& vp, ImVec2 px) {
+  const double W = a.print_job->layout.format.width, gap = 2.0;
+  const Eigen::Vector2d q(a.view2d_center.x() + (px.x - vp.x - 0.5 * vp.width) / a.view2d_scale,
+                          a.view2d_center.y() + (px.y - vp.y - 0.5 * vp.height) / a.view2d_scale);
+  const int page = static_cast<int>(std::floor(q.x() / (W + gap)));
+  return {page, Eigen::Vector2d(q.x() - page * (W + gap), q.y())};
+}
+
+void pick_placement(App& a, const Viewport& vp, ImVec2 px) {
+  a.drag_page = a.drag_item = -1;
+  if (!a.print_job) return;
+  const auto [page, q] = page_point(a, vp, px);
+  if (page < 0 || page >= int(a.print_job->layout.pages.size())) return;
+  const print::Page& pg = a.print_job->layout.pages[page];
+  if (pg.tile) {
+    a.ctl.set_status("This piece is tiled over several pages; only pieces that fit a page can be moved.");
+    return;
+  }
+  for (size_t i = 0; i < pg.items.size(); ++i)
+    if (print::placed_box(a.print_job->pieces[pg.items[i].piece], pg.items[i]).contains(q)) {
+      a.drag_page = page;
+      a.drag_item = static_cast<int>(i);
+      a.drag_delta.setZero();
+      return;
+    }
+}
+
+// A dropped piece becomes a manual position in the design's print options (undoable), if the printable
+// layout accepts it (designer/pages.hpp); otherwise the status bar says why and nothing changes.
+void drop_placement(App& a) {
+  const int page = a.drag_page, index = a.drag_item;
+  a.drag_page = a.drag_item = -1;
+  if (!a.print_job || a.drag_delta.norm() < 0.05) return;
+  try {
+    a.doc.set_print(place_piece(a.doc.state(), *a.print_job, page, index, a.drag_delta));
+    a.ctl.set_status("Placed the piece by hand (saved with the design's print options).");
+  } catch (const std::exception& e) {
+    a.ctl.set_status(std::string("cannot place it there: ") + e.what());
+  }
+}
+
 // The 2D view in page mode: the printable pattern's pages side by side, as pattern.pdf will print them
 // (pieces turned and placed, tiles clipped to their windows, test squares, seam numbers).
 void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
@@ -342,6 +388,22 @@ void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
         for (const auto& q : l) pts.push_back(screen(pi, print::to_page(piece, item, q)));
         dl->AddPolyline(pts.data(), int(pts.size()), col, ImDrawFlags_Closed, width);
       };
+      const bool dragged = int(pi) == a.drag_page && &item - page.items.data() == a.drag_item;
+      if (dragged) {
+        dl->PopClipRect();
+        dl->PushClipRect(screen(pi, {-1e4, -1e4}), screen(pi, {1e4, 1e4}), true);
+      }
+      const Eigen::Vector2d shift = dragged ? a.drag_delta : Eigen::Vector2d::Zero();
+      auto loop_at = [&](const Polyline2& l, ImU32 col, float width) {
+        std::vector<ImVec2> pts;
+        for (const auto& q : l) pts.push_back(screen(pi, print::to_page(piece, item, q) + shift));
+        dl->AddPolyline(pts.data(), int(pts.size()), col, ImDrawFlags_Closed, width);
+      };
+      if (dragged) {
+        for (const auto& l : piece.cut) loop_at(l, IM_COL32(30, 110, 230, 255), 2.0f);
+        dl->PopClipRect();
+        continue;
+      }
       for (const auto& l : piece.cut) loop(l, IM_COL32(30, 30, 30, 255), 1.5f);
       for (const auto& l : piece.sewing) loop(l, IM_COL32(120, 120, 200, 255), 1.0f);
       for (const auto& side : piece.sides) {
@@ -377,9 +439,13 @@ void draw_2d(App& a, const Viewport& vp) {
     if (ImGui::IsWindowHovered()) {
       ImGuiIO& io = ImGui::GetIO();
       if (io.MouseWheel != 0) a.view2d_scale *= std::pow(1.15, io.MouseWheel);
-      if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Left))
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Right))
         a.view2d_center -= Eigen::Vector2d(io.MouseDelta.x, io.MouseDelta.y) / a.view2d_scale;
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) pick_placement(a, vp, io.MousePos);
     }
+    if (a.drag_item >= 0 && ImGui::IsMouseDown(ImGuiMouseButton_Left))
+      a.drag_delta += Eigen::Vector2d(ImGui::GetIO().MouseDelta.x, ImGui::GetIO().MouseDelta.y) / a.view2d_scale;
+    if (a.drag_item >= 0 && !ImGui::IsMouseDown(ImGuiMouseButton_Left)) drop_placement(a);
     ImGui::End();
     return;
   }

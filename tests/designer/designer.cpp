@@ -7,6 +7,7 @@
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
 #include "frontends/designer/controller.hpp"
+#include "frontends/designer/pages.hpp"
 #include "frontends/designer/replay.hpp"
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
@@ -105,11 +106,19 @@ TEST_CASE("the document's undo and redo restore whole states, and save writes a 
   CHECK(doc.model().mesh.x == m.mesh.x);
   CHECK_FALSE(doc.redo());
 
+  // Print options (the pages' manual positions) are an undoable change written with the design.
+  const nlohmann::json print = {{"positions", {{{"patch", 0}, {"page", 0}, {"x", 2.0}, {"y", 3.0}, {"rotate", 0}}}}};
+  doc.set_print(print);
+  CHECK(doc.state().design.print == print);
+  CHECK(doc.undo());
+  CHECK(doc.state().design.print.is_null());
+  CHECK(doc.redo());
   const auto file = dir.path / "pillow.json";
   doc.save(file);
   const Design back = load_design_file(file.string());
   REQUIRE(back.ops.size() == 1);
   CHECK(back.ops[0] == op);  // numbers round-trip exactly
+  CHECK(back.print == print);
   // A failed save (no such folder) leaves nothing behind and throws with the path.
   CHECK_THROWS_WITH_AS(doc.save(dir.path / "missing" / "x.json"), doctest::Contains("x.json"), std::runtime_error);
   // Opening a bad file throws with its name and leaves the document as it was.
@@ -269,4 +278,45 @@ TEST_CASE("the shipped replay, played without a window, gives the design that pl
   const Replay again = replay_design(parse_design(design_text(doc.state().design)), registry, {});
   CHECK(again.model.mesh.x == doc.model().mesh.x);
   CHECK(again.model.mesh.z == doc.model().mesh.z);
+}
+
+TEST_CASE("a piece dragged on the printable pages becomes a manual position the layout keeps") {
+  const OperationRegistry registry = ops::default_registry();
+  nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(3.5, 48)) op["stroke"].push_back({p.x(), p.y()});
+  DocState st;
+  st.model.edge_length = 0.5;
+  st.reports.push_back(run_design_op(st.model, op, 0, registry, {}));
+  st.design.ops.push_back(op);
+  const print::PrintJob job = print::make_print_job(st.model, {}, "t");
+  REQUIRE_FALSE(job.layout.pages.empty());
+  REQUIRE_FALSE(job.layout.pages[0].tile);
+  REQUIRE(job.layout.pages[0].items.size() >= 1);
+  const print::Placement before = job.layout.pages[0].items[0];
+  const int32_t patch = job.pieces[before.piece].patch_id;
+  // Down by 4 cm, if there is room below; else up.
+  const Eigen::Vector2d delta(0.0, before.offset.y() + 12 < job.layout.content.max().y() ? 4.0 : -4.0);
+  nlohmann::json pr;
+  try {
+    pr = place_piece(st, job, 0, 0, delta);
+  } catch (const InputError& e) {
+    FAIL("refused: " << e.what());
+  }
+  REQUIRE(pr["positions"].size() == 1);
+  CHECK(pr["positions"][0]["patch"] == patch);
+  CHECK(pr["positions"][0]["page"] == 0);
+  CHECK(pr["positions"][0]["x"].get<double>() == doctest::Approx(before.offset.x()).epsilon(0.01));
+  // The layout made with the new options puts the piece there.
+  const print::PrintJob again = print::make_print_job(st.model, print::read_print_options(pr, "$.print"), "t");
+  bool found = false;
+  for (const auto& item : again.layout.pages[0].items)
+    if (again.pieces[item.piece].patch_id == patch) {
+      found = true;
+      CHECK(item.manual);
+      CHECK((item.offset - (before.offset + delta)).norm() < 0.02);
+    }
+  CHECK(found);
+  // Off the page's top: refused with the reason, nothing returned.
+  CHECK_THROWS_AS(place_piece(st, job, 0, 0, Eigen::Vector2d(0, -100)), InputError);
+  CHECK_THROWS_AS(place_piece(st, job, 7, 0, delta), InputError);
 }
