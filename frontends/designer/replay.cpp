@@ -158,7 +158,7 @@ ReplayScript parse_replay(std::string_view text) {
       st.path = e["texture"].get<std::string>();
       const double piece = params::read_number(e, "piece", p, 0.0, 10000.0, 0.0);
       if (piece != std::floor(piece)) throw InputError(p + ".piece: not a whole number (0 is the first piece)");
-      st.frames = static_cast<int>(piece);
+      st.piece = static_cast<int>(piece);
       s.steps.push_back(st);
     } else {
       throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot or texture)");
@@ -188,7 +188,7 @@ void play_headless(const ReplayScript& script, Controller& controller, Session& 
     else if (step.kind == ReplayStep::Kind::Wait) {
       for (const auto& line : session.wait_idle()) controller.set_status(line);
     } else if (step.kind == ReplayStep::Kind::Texture) {
-      controller.set_texture(static_cast<size_t>(step.frames), step.path);
+      controller.set_texture(static_cast<size_t>(step.piece), step.path);
     }
     for (const auto& line : session.poll()) controller.set_status(line);
   }

@@ -24,7 +24,8 @@ namespace plushie::designer {
 struct ReplayStep {
   enum class Kind { Input, Wait, Frames, Screenshot, Texture } kind = Kind::Input;
   InputEvent event;
-  int frames = 0;      // Frames; Texture: the piece's index
+  int frames = 0;      // Frames
+  int piece = 0;       // Texture: the piece's index
   std::string path;
 };
 

@@ -509,8 +509,6 @@ void draw_2d(App& a, const Viewport& vp) {
       dl->AddPolyline(pts.data(), int(pts.size()), selected ? IM_COL32(30, 110, 230, 255) : IM_COL32(90, 60, 40, 255),
                       ImDrawFlags_Closed, selected ? 3.5f : 2.0f);
     }
-    const auto lo = to_screen(pi, uv.empty() ? Eigen::Vector2d::Zero() : uv[0]);
-    (void)lo;
   }
   // Seam numbers at the middle of each side; connectors between the two sides.
   auto index_of = [&](int32_t id) {
@@ -702,7 +700,7 @@ void draw_overlays(App& a, const Viewport& vp) {
   if (a.offer_recovery) {
     ImGui::OpenPopup("Recover");
     if (ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-      ImGui::Text("Plushie stopped without saving last time. Restore that design?");
+      ImGui::Text("The last session ended with unsaved work. Restore that design?");
       if (ImGui::Button("Restore")) {
         try {
           a.doc.replace(open_design(a.recovery, a.registry, {}));
@@ -898,7 +896,7 @@ int main(int argc, char** argv) {
             // Keep drawing the inflation until it is done (and let queued input reach the controller).
             if (!a.events.empty() || a.session.busy()) break;
           } else if (st.kind == ReplayStep::Kind::Frames) frames_left = st.frames;
-          else if (st.kind == ReplayStep::Kind::Texture) a.ctl.set_texture(static_cast<size_t>(st.frames), st.path);
+          else if (st.kind == ReplayStep::Kind::Texture) a.ctl.set_texture(static_cast<size_t>(st.piece), st.path);
           else if (st.kind == ReplayStep::Kind::Screenshot) {
             screenshot_now = st.path;
             ++step;
@@ -998,8 +996,9 @@ int main(int argc, char** argv) {
       }
     }
     if (!args.frame_stats.empty()) write_frame_stats(a, args.frame_stats, a.drawn_vertices);
+    // A clean exit with everything saved leaves nothing to recover; unsaved work stays in the recovery
+    // file and is offered at the next start.
     if (status == 0 && !a.replaying && !a.doc.dirty) clear_recovery(a.recovery);
-    if (status == 0 && !a.replaying && a.doc.dirty) clear_recovery(a.recovery);  // a clean exit: nothing to recover
     for (const auto& [path, tex] : a.textures) a.renderer.delete_texture(tex);
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
