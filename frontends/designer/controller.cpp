@@ -146,7 +146,12 @@ void Controller::undo() {
 void Controller::redo() {
   if (session_.busy()) {
     session_.poll();
+    const bool running = session_.busy();
     session_.cancel_all();
+    if (running) {
+      status_ = "Cancelled.";
+      return;
+    }
   }
   status_ = doc_.redo() ? "Redone." : "Nothing to redo.";
 }

@@ -98,7 +98,8 @@ void Session::worker() {
     }
     RunOptions opt = options_;
     opt.cancel = &cancel_;
-    const std::string name = job.op.value("op", std::string("?"));
+    const std::string name =
+        job.op.is_object() && job.op.contains("op") && job.op["op"].is_string() ? job.op["op"].get<std::string>() : "?";
     opt.on_shape = [&](const Model& m, const RunProgress& p) {
       auto shape = std::make_shared<LiveShape>();
       shape->mesh = m.mesh;
@@ -138,8 +139,8 @@ void Session::worker() {
       }
     } else {
       // What was queued behind it was drawn on the model this op would have made.
+      // base_ still holds the last good model, which the next submission starts from.
       std::erase_if(queue_, [&](const Job& j) { return j.generation == job.generation; });
-      if (base_generation_ == job.generation) base_generation_ = ~0ull;  // the next submit starts afresh
     }
     results_.push_back(std::move(res));
     running_ = false;

@@ -172,13 +172,14 @@ void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
 }
 
 std::vector<float> face_colors(const Model& m, int32_t faces) {
+  // RGBA: a buffer texture of three-channel texels needs GL 4.0.
   std::vector<float> rgb;
-  rgb.reserve(3 * static_cast<size_t>(faces));
+  rgb.reserve(4 * static_cast<size_t>(faces));
   for (size_t pi = 0; pi < m.pattern.patches.size(); ++pi) {
     const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
-    for (size_t t = 0; t < m.pattern.patches[pi].triangles().size(); ++t) rgb.insert(rgb.end(), {c[0], c[1], c[2]});
+    for (size_t t = 0; t < m.pattern.patches[pi].triangles().size(); ++t) rgb.insert(rgb.end(), {c[0], c[1], c[2], 1.0f});
   }
-  rgb.resize(3 * static_cast<size_t>(faces), 0.8f);
+  rgb.resize(4 * static_cast<size_t>(faces), 0.8f);
   return rgb;
 }
 
@@ -220,7 +221,8 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
   // A new shape (or level) goes to the surface worker; the window draws the newest arrays it has made,
   // so refining never costs a frame.
   const uint64_t key = (live ? live->serial : 0) * 1000003ull + a.doc.revision() * 31ull + uint64_t(a.ctl.subdivision);
-  const bool new_topology = live && live->mesh.num_faces() != doc_model.mesh.num_faces();
+  const bool new_topology = live && (live->mesh.num_faces() != doc_model.mesh.num_faces() ||
+                                     live->mesh.num_vertices() != doc_model.mesh.num_vertices());
   if (a.uv_revision != a.doc.revision()) {
     // Face-varying (u, v): every pattern vertex of every patch is a value; faces are in patch order.
     auto uv = std::make_shared<gui::SurfaceUV>();
@@ -244,8 +246,9 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
     // The live shape of a new model has no pattern yet: one colour, no seams, no textures.
     r.doc_revision = new_topology ? ~0ull : a.doc.revision();
     if (new_topology) {
-      r.face_rgb.resize(3 * static_cast<size_t>(mesh.num_faces()));
-      for (size_t i = 0; i < r.face_rgb.size(); i += 3) r.face_rgb[i] = 0.95f, r.face_rgb[i + 1] = 0.72f, r.face_rgb[i + 2] = 0.55f;
+      r.face_rgb.resize(4 * static_cast<size_t>(mesh.num_faces()));
+      for (size_t i = 0; i < r.face_rgb.size(); i += 4)
+        r.face_rgb[i] = 0.95f, r.face_rgb[i + 1] = 0.72f, r.face_rgb[i + 2] = 0.55f, r.face_rgb[i + 3] = 1.0f;
     } else {
       r.uv = a.uv;
       r.face_rgb = face_colors(doc_model, mesh.num_faces());
@@ -552,6 +555,7 @@ void draw_2d(App& a, const Viewport& vp) {
       a.selected_piece = a.dragging_piece;  // a click on the background deselects
     }
   }
+  if (a.dragging_piece >= int(a.piece_offset.size())) a.dragging_piece = -1;  // the pattern changed meanwhile
   if (a.dragging_piece >= 0 && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
     const ImGuiIO& io = ImGui::GetIO();
     a.piece_offset[a.dragging_piece] += Eigen::Vector2d(io.MouseDelta.x, -io.MouseDelta.y) / a.view2d_scale;
@@ -905,7 +909,8 @@ int main(int argc, char** argv) {
           ++step;
         }
         if (frames_left > 0) --frames_left;
-        if (step >= script.steps.size() && frames_left == 0 && !a.session.busy() && screenshot_now.empty()) {
+        if (step >= script.steps.size() && frames_left == 0 && a.events.empty() && !a.session.busy() &&
+            screenshot_now.empty()) {
           glfwSetWindowShouldClose(window, GLFW_TRUE);
         }
       }
@@ -931,6 +936,7 @@ int main(int argc, char** argv) {
         if (!a.framed && !a.doc.empty()) a.camera.frame(a.doc.model(), a.ctl.view3d);
         a.framed = true;
         a.piece_offset.clear();
+        a.dragging_piece = a.drag_page = a.drag_item = -1;  // what was being dragged may be gone
         if (a.selected_piece >= int(a.doc.model().pattern.patches.size())) a.selected_piece = -1;
       }
       if (moved && !a.replaying) {

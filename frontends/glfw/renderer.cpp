@@ -148,7 +148,7 @@ void Renderer::draw_surface(const SurfaceArrays& s, const Eigen::Matrix4f& clip,
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, color_tex_);
-  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGB32F, color_tbo_);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, color_tbo_);
   glUseProgram(surface_program_);
   glUniformMatrix4fv(glGetUniformLocation(surface_program_, "clip"), 1, GL_FALSE, clip.data());
   glUniformMatrix3fv(glGetUniformLocation(surface_program_, "view_t"), 1, GL_FALSE, view_t.data());

@@ -20,7 +20,6 @@ class Renderer {
  public:
   ~Renderer();
   bool init(std::string& error);
-  // rgb per original face (3 floats each).
   // upload: the surface or the colours changed since the last call (else the buffers are reused).
   // textured: patches drawn with an image instead of their colour (needs the surface's uvs).
   void draw_surface(const SurfaceArrays& surface, const Eigen::Matrix4f& clip, const Eigen::Matrix3f& view_basis_t,

@@ -65,7 +65,7 @@ struct SurfaceArrays {
   uint64_t serial = 0;        // the request it answers
   uint64_t doc_revision = 0;  // the document revision whose pattern it was made with (~0: a new topology)
   int level = 0;
-  std::vector<float> positions, normals, uvs, face_rgb;
+  std::vector<float> positions, normals, uvs, face_rgb;  // face_rgb: RGBA per original face
   std::vector<uint32_t> triangles;
   std::vector<float> seam_xyz;  // pairs of points along the seams, on the refined surface
 };
@@ -76,7 +76,7 @@ struct SurfaceRequest {
   int level = 0;
   std::shared_ptr<const SurfaceUV> uv;         // null: none
   std::vector<std::vector<int32_t>> seams;     // chains of mesh vertices
-  std::vector<float> face_rgb;                 // passed through to the arrays
+  std::vector<float> face_rgb;                 // RGBA per original face, passed through to the arrays
   uint64_t doc_revision = 0;
 };
 
