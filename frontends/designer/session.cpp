@@ -50,6 +50,11 @@ bool Session::busy() const {
   return running_ || !queue_.empty() || !results_.empty();
 }
 
+bool Session::working() const {
+  std::lock_guard lock(mu_);
+  return running_ || !queue_.empty();
+}
+
 std::shared_ptr<const LiveShape> Session::live() const {
   std::lock_guard lock(mu_);
   return live_;

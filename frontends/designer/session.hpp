@@ -42,6 +42,7 @@ class Session {
   // chunk, and nothing submitted before this call reaches the document.
   void cancel_all();
   bool busy() const;               // something running or queued, or a result not yet polled
+  bool working() const;            // something running or queued (results may wait for poll)
   // UI thread: commits finished operations to the document; returns one line per finished or failed op.
   std::vector<std::string> poll();
   std::shared_ptr<const LiveShape> live() const;  // null when nothing is running

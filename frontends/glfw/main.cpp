@@ -56,17 +56,20 @@ const char* kUsage =
     "                   [--export DIR] [--frame-stats OUT.json] [--size WxH] [--recovery FILE]\n"
     "                   [--edge-length CM]\n";
 
-const char* kHelp =
-    "Sketch in the 3D view (left):\n"
-    "  closed stroke on the empty canvas   create a model\n"
-    "  stroke across the model             cut (not available yet)\n"
-    "  stroke from the model to the model  add a part (not available yet)\n"
-    "  drag near a seam, off the model     pull the seam (not available yet)\n"
-    "Mouse: right drag orbit, middle or shift+right drag pan, wheel zoom\n"
-    "2D pattern view (right): left drag moves a piece, right drag pans, wheel zooms\n"
-    "Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Esc cancel,\n"
-    "      0-3 subdivision level, C connector lines, P printable pages in the 2D view,\n"
-    "      F frame the model, F1 or H this help";
+// The help overlay; a gesture whose operation has not landed says so.
+std::string help_text(const OperationRegistry& registry) {
+  auto state = [&](GestureKind k) { return gesture_available(k, registry) ? "" : " (not available yet)"; };
+  return std::string("Sketch in the 3D view (left):\n") +
+         "  closed stroke on the empty canvas   create a model" + state(GestureKind::Create) + "\n" +
+         "  stroke across the model             cut" + state(GestureKind::Cut) + "\n" +
+         "  stroke from the model to the model  add a part" + state(GestureKind::Part) + "\n" +
+         "  drag near a seam, off the model     pull the seam" + state(GestureKind::Pull) + "\n" +
+         "Mouse: right drag orbit, middle or shift+right drag pan, wheel zoom\n"
+         "2D pattern view (right): left drag moves a piece, right drag pans, wheel zooms\n"
+         "Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Esc cancel,\n"
+         "      0-3 subdivision level, C connector lines, P printable pages in the 2D view,\n"
+         "      F frame the model, F1 or H this help";
+}
 
 // Patch colours (the paper's pastel cloth).
 const float kPalette[][3] = {{0.95f, 0.72f, 0.55f}, {0.62f, 0.78f, 0.95f}, {0.70f, 0.90f, 0.62f}, {0.96f, 0.86f, 0.50f},
@@ -698,7 +701,8 @@ void draw_overlays(App& a, const Viewport& vp) {
   if (a.ctl.show_help) {
     ImGui::SetNextWindowPos(ImVec2(float(vp.x + 20), float(vp.y + 40)));
     ImGui::Begin("Gestures and keys", &a.ctl.show_help, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove);
-    ImGui::TextUnformatted(kHelp);
+    const std::string help = help_text(a.registry);
+    ImGui::TextUnformatted(help.c_str());
     ImGui::End();
   }
   if (a.offer_recovery) {

@@ -232,6 +232,18 @@ TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels clea
   CHECK(doc.state().design.ops.size() == 1);
   CHECK(both[1].find("op 1 (create)") != std::string::npos);
   doc.replace({});
+  // A submission after a failure, before the window polled, runs on the last good result (not on the
+  // document, which does not have it yet): here a second create meets the first one's model.
+  doc.replace({});
+  session.submit(op);
+  session.submit({{"op", "create"}, {"stroke", {{0, 0}, {1, 0}}}});  // fails
+  while (session.working()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  session.submit(op);
+  const auto after = session.wait_idle();
+  REQUIRE(after.size() == 3);
+  CHECK(doc.state().design.ops.size() == 1);
+  CHECK(after[2].find("op 1 (create)") != std::string::npos);
+  doc.replace({});
   // A bad operation reports its error and leaves the document as it was.
   session.submit({{"op", "create"}, {"stroke", {{0, 0}, {1, 0}}}});
   const auto bad = session.wait_idle();
