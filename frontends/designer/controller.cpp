@@ -129,31 +129,23 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
   status_ = std::string(gesture_name(g.kind)) + ": inflating...";
 }
 
+// Undo or redo while an operation runs takes back that operation (and what is queued) instead: true
+// when there was one to cancel. Finished results are committed first, so they can be undone.
+bool Controller::cancel_running() {
+  if (!session_.busy()) return false;
+  session_.poll();
+  const bool running = session_.busy();
+  session_.cancel_all();
+  if (running) status_ = "Cancelled.";
+  return running;
+}
+
 void Controller::undo() {
-  if (session_.busy()) {
-    // Undo while an operation runs takes back that operation (and what is queued).
-    session_.poll();
-    const bool running = session_.busy();
-    session_.cancel_all();
-    if (running) {
-      status_ = "Cancelled.";
-      return;
-    }
-  }
-  status_ = doc_.undo() ? "Undone." : "Nothing to undo.";
+  if (!cancel_running()) status_ = doc_.undo() ? "Undone." : "Nothing to undo.";
 }
 
 void Controller::redo() {
-  if (session_.busy()) {
-    session_.poll();
-    const bool running = session_.busy();
-    session_.cancel_all();
-    if (running) {
-      status_ = "Cancelled.";
-      return;
-    }
-  }
-  status_ = doc_.redo() ? "Redone." : "Nothing to redo.";
+  if (!cancel_running()) status_ = doc_.redo() ? "Redone." : "Nothing to redo.";
 }
 
 bool Controller::save(const std::filesystem::path& path) {

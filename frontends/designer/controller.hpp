@@ -82,6 +82,7 @@ class Controller {
 
  private:
   enum class Drag { None, Stroke, Orbit, Pan };
+  bool cancel_running();
   std::vector<std::vector<Eigen::Vector2d>> seam_lines() const;
 
   Document& doc_;
