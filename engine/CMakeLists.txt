@@ -11,6 +11,7 @@ add_library(plushie_engine
   sim/paper_cycle.cpp
   sim/tension_field.cpp
   sim/energy_solver.cpp
+  sim/admm_solver.cpp
   op/registry.cpp
   op/params.cpp
   op/runner.cpp

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "engine/op/runner.hpp"
+#include "engine/sim/admm_solver.hpp"
 #include "engine/sim/energy_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
 #include "ops/create/create.hpp"
@@ -55,12 +57,14 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 }  // namespace
 
-int stuffed_table(int max_vertices) {
+int stuffed_table(int max_vertices, const char* only) {
   const std::vector<Scene> scenes = {{"pillow-2k", 0.88}, {"pillow-20k", 0.28}, {"pillow-200k", 0.088}};
   std::printf("%-12s %-14s %8s %10s %9s %11s %12s %10s\n", "scene", "solver", "vertices", "ms", "steps", "radius/a",
               "thick/radius", "stretch");
   for (const Scene& sc : scenes) {
-    for (int kind = 0; kind < 2; ++kind) {
+    for (int kind = 0; kind < 3; ++kind) {
+      static const char* kinds[] = {"paper-cycle", "tension-field", "admm"};
+      if (only && std::strcmp(only, kinds[kind])) continue;
       Model m;
       m.edge_length = sc.edge_length;
       ops::CreateOperation op(circle(10.0, 400), View{});
@@ -68,10 +72,20 @@ int stuffed_table(int max_vertices) {
       if (m.mesh.num_vertices() > max_vertices) continue;
       std::unique_ptr<Solver> solver;
       if (kind == 0) solver = std::make_unique<PaperCycleSolver>();
-      else solver = std::make_unique<EnergySolver>();
+      else if (kind == 1) solver = std::make_unique<EnergySolver>();
+      else solver = std::make_unique<AdmmSolver>();
       const auto t0 = Clock::now();
       solver->reset(m.mesh);
-      const SimStatus st = solver->run(m.mesh, 10'000'000);
+      SimStatus st = solver->status();
+      if (std::getenv("PLUSHIE_TRACE")) {
+        while (!st.converged && !st.exhausted) {
+          st = solver->run(m.mesh, 10);
+          std::printf("  it %lld residual %.4g stretch %.4g %.0f ms\n", static_cast<long long>(st.cycles), st.residual,
+                      st.max_stretch, ms_since(t0));
+        }
+      } else {
+        st = solver->run(m.mesh, 10'000'000);
+      }
       const double ms = ms_since(t0);
       double r = 0, zmin = 1e30, zmax = -1e30;
       for (int v = 0; v < m.mesh.num_vertices(); ++v) {
@@ -81,7 +95,7 @@ int stuffed_table(int max_vertices) {
       }
       std::printf("%-12s %-14s %8d %10.0f %9lld %11.4f %12.4f %10.4f%s\n", sc.name, std::string(solver->name()).c_str(),
                   m.mesh.num_vertices(), ms, static_cast<long long>(st.cycles), r / 10.0, (zmax - zmin) / r,
-                  m.mesh.max_stretch(), st.converged ? "" : " (not converged)");
+                  st.max_stretch, st.converged ? "" : " (not converged)");
       std::fflush(stdout);
     }
   }
@@ -95,7 +109,10 @@ int main(int argc, char** argv) {
       int max_vertices = 25000;
       for (int j = i + 1; j + 1 < argc; ++j)
         if (!std::strcmp(argv[j], "--max-vertices")) max_vertices = std::atoi(argv[j + 1]);
-      return stuffed_table(max_vertices);
+      const char* only = nullptr;
+      for (int j = i + 1; j + 1 < argc; ++j)
+        if (!std::strcmp(argv[j], "--solver")) only = argv[j + 1];
+      return stuffed_table(max_vertices, only);
     }
   }
   std::string csv_path;

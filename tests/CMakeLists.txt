@@ -9,6 +9,7 @@ add_executable(plushie_tests
   engine/polyline.cpp
   engine/kernels.cpp
   engine/energy.cpp
+  engine/admm.cpp
   engine/transactions.cpp
   engine/pattern.cpp
   engine/design.cpp

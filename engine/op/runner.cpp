@@ -2,6 +2,7 @@
 
 #include <oneapi/tbb/flow_graph.h>
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <memory>
@@ -31,7 +32,8 @@ std::string fit_line(std::string_view name, const RunProgress& p, const FitStatu
 SolverKind solver_kind_from_name(std::string_view name) {
   if (name == "paper-cycle") return SolverKind::PaperCycle;
   if (name == "tension-field") return SolverKind::TensionField;
-  throw InputError("unknown solver \"" + std::string(name) + "\" (known: paper-cycle, tension-field)");
+  if (name == "admm") return SolverKind::Admm;
+  throw InputError("unknown solver \"" + std::string(name) + "\" (known: paper-cycle, tension-field, admm)");
 }
 
 OpReport run_operation(Model& document, Operation& op, const RunOptions& options) {
@@ -39,6 +41,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   Model work = document;
   std::unique_ptr<Solver> solver_ptr;
   if (options.solver == SolverKind::TensionField) solver_ptr = std::make_unique<EnergySolver>(options.energy);
+  else if (options.solver == SolverKind::Admm) solver_ptr = std::make_unique<AdmmSolver>(options.admm);
   else solver_ptr = std::make_unique<PaperCycleSolver>(options.sim);
   Solver& solver = *solver_ptr;
   RunProgress progress;
@@ -79,7 +82,10 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     if (failure) return;
     try {
       if (cancelled()) throw Cancelled();
-      const SimStatus st = solver.run(work.mesh, options.chunk_cycles);
+      // An ADMM iteration is a sparse solve, about ten paper cycles' worth: shorter chunks keep the
+      // observer's shapes and the cancel checks as frequent.
+      const int64_t chunk = options.solver == SolverKind::Admm ? std::max(1, options.chunk_cycles / 10) : options.chunk_cycles;
+      const SimStatus st = solver.run(work.mesh, chunk);
       progress.cycles = cycles_before_reset + st.cycles;
       // Long equilibria (large meshes) report every few seconds so a user is not left in silence.
       if (options.log && std::chrono::steady_clock::now() - last_log > std::chrono::seconds(5)) {

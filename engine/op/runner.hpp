@@ -14,6 +14,7 @@
 
 #include "engine/core/model.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/sim/admm_solver.hpp"
 #include "engine/sim/energy_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
 
@@ -27,17 +28,19 @@ struct RunProgress {
 };
 
 enum class SolverKind {
-  PaperCycle,    // the paper's cycle with the final projection (engine/sim/paper_cycle.hpp), the default
+  PaperCycle,    // the paper's cycle with the final projection (engine/sim/paper_cycle.hpp), the reference
   TensionField,  // L-BFGS on the per-triangle stretch-limit energy (engine/sim/energy_solver.hpp)
+  Admm,          // the same limit held exactly, by ADMM (engine/sim/admm_solver.hpp), the default
 };
 
-// "paper-cycle" or "tension-field"; throws InputError for anything else.
+// "paper-cycle", "tension-field" or "admm"; throws InputError for anything else.
 SolverKind solver_kind_from_name(std::string_view name);
 
 struct RunOptions {
-  SolverKind solver = SolverKind::PaperCycle;
+  SolverKind solver = SolverKind::Admm;
   PaperCycleParams sim;
   EnergyParams energy;
+  AdmmParams admm;
   int chunk_cycles = 100;   // solver steps between observer calls and cancellation checks
   const std::atomic<bool>* cancel = nullptr;
   // Called on the graph's worker thread after every chunk with the working model (read-only).

@@ -1,0 +1,323 @@
+// ADMM for the stuffed shape under a hard per-triangle stretch limit (admm_solver.hpp).
+//
+// Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset
+// Writes: per face its own slots of z, u and corner (9 values); per vertex its own rhs and force slots;
+//         x/y/z of the mesh after run()
+//
+// Why the result does not depend on the thread count: every face writes only its own slots and every
+// vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
+// par::deterministic_reduce over a fixed split; the sparse factorization and the three back-substitutions
+// (one per coordinate, possibly on different threads) are serial code that sees the same numbers.
+#include "engine/sim/admm_solver.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/sim/tension_field.hpp"
+#include "engine/sim/workspace.hpp"
+
+namespace plushie {
+
+namespace {
+
+// Projects the 3x2 matrix w (columns w0, w1) onto {singular values <= smax}: the right singular vectors
+// from the 2x2 Gram matrix, the stretches above smax scaled down along them.
+inline void clamp_stretch(const double w0[3], const double w1[3], double smax, double z0[3], double z1[3]) {
+  const double a = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
+  const double b = w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2];
+  const double c = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
+  const double mean = 0.5 * (a + c), dev = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+  const double l1 = mean + dev, l2 = std::max(0.0, mean - dev);
+  const double s2max = smax * smax;
+  for (int d = 0; d < 3; ++d) { z0[d] = w0[d]; z1[d] = w1[d]; }
+  if (l1 <= s2max) return;
+  double vx, vy;
+  if (dev > 1e-14 * (a + c)) {
+    if (std::abs(l1 - c) >= std::abs(l1 - a)) { vx = l1 - c; vy = b; }
+    else { vx = b; vy = l1 - a; }
+    const double n = std::hypot(vx, vy);
+    vx /= n;
+    vy /= n;
+  } else {
+    vx = 1.0;
+    vy = 0.0;
+  }
+  // W = sum_i s_i u_i v_i^T; scaling s_i by k_i subtracts (1 - k_i) (W v_i) v_i^T.
+  const double k1 = smax / std::sqrt(l1);
+  const double k2 = l2 > s2max ? smax / std::sqrt(l2) : 1.0;
+  const double v[2][2] = {{vx, vy}, {-vy, vx}};
+  const double kk[2] = {k1, k2};
+  for (int i = 0; i < 2; ++i) {
+    if (kk[i] >= 1.0) continue;
+    for (int d = 0; d < 3; ++d) {
+      const double wv = w0[d] * v[i][0] + w1[d] * v[i][1];
+      z0[d] -= (1.0 - kk[i]) * wv * v[i][0];
+      z1[d] -= (1.0 - kk[i]) * wv * v[i][1];
+    }
+  }
+}
+
+struct Sums {
+  double primal = 0.0;  // sum A |F - z|^2
+  double area = 0.0;
+};
+
+}  // namespace
+
+struct AdmmSolver::Impl {
+  int32_t nv = 0, nf = 0;
+  TriangleRest rest;
+  std::vector<double> b;       // per face 6: dF/dx_c column j, index 2c + j
+  std::vector<double> z, u;    // per face 6: column 0 xyz, column 1 xyz
+  std::vector<double> corner;  // per face 9: the face's share of the next right-hand side, per corner xyz
+  std::vector<double> force;   // per face 9: the face's share of the force imbalance
+  std::vector<double> x;       // #V x 3
+  std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
+  std::vector<int32_t> free_vertices, analyzed_free;
+  std::vector<double> coupling_val;  // L entries between a free row and a pinned vertex
+  std::vector<int32_t> coupling_row, coupling_vertex;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  Eigen::VectorXd rhs[3], sol[3];
+  double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0;
+  double load2 = 0.0;  // sum over vertices of (p a_v)^2
+  double force_residual = 0.0;
+
+  // F of face f at positions x, as two columns.
+  void deformation(const SimMesh& m, int32_t f, double f0[3], double f1[3]) const {
+    const auto& t = m.tri[f];
+    const double* bf = &b[6 * static_cast<size_t>(f)];
+    for (int d = 0; d < 3; ++d) {
+      f0[d] = bf[0] * x[3 * t[0] + d] + bf[2] * x[3 * t[1] + d] + bf[4] * x[3 * t[2] + d];
+      f1[d] = bf[1] * x[3 * t[0] + d] + bf[3] * x[3 * t[1] + d] + bf[5] * x[3 * t[2] + d];
+    }
+  }
+
+  // One pass over faces at the current x: optionally the z and u updates, then each face's corner
+  // contributions to the next right-hand side (pressure + rho A D^T (z - u)) and to the force imbalance
+  // (pressure - rho A D^T u). Returns the primal sums.
+  Sums face_pass(const SimMesh& m, bool update_multipliers) {
+    return par::deterministic_reduce(
+        0, nf, kFaceGrain, Sums{},
+        [&](const par::Range& r, Sums acc) {
+          for (int32_t f = r.begin(); f != r.end(); ++f) {
+            const auto& t = m.tri[f];
+            const double A = rest.area[f];
+            double* zf = &z[6 * static_cast<size_t>(f)];
+            double* uf = &u[6 * static_cast<size_t>(f)];
+            if (update_multipliers) {
+              double f0[3], f1[3], w0[3], w1[3], z0[3], z1[3];
+              deformation(m, f, f0, f1);
+              for (int d = 0; d < 3; ++d) {
+                w0[d] = f0[d] + uf[d];
+                w1[d] = f1[d] + uf[3 + d];
+              }
+              clamp_stretch(w0, w1, smax, z0, z1);
+              double p2 = 0.0;
+              for (int d = 0; d < 3; ++d) {
+                uf[d] = w0[d] - z0[d];
+                uf[3 + d] = w1[d] - z1[d];
+                zf[d] = z0[d];
+                zf[3 + d] = z1[d];
+                p2 += (f0[d] - z0[d]) * (f0[d] - z0[d]) + (f1[d] - z1[d]) * (f1[d] - z1[d]);
+              }
+              acc.primal += A * p2;
+            }
+            acc.area += A;
+            const double* x0 = &x[3 * t[0]];
+            const double* x1 = &x[3 * t[1]];
+            const double* x2 = &x[3 * t[2]];
+            const double c[3][3] = {
+                {x1[1] * x2[2] - x1[2] * x2[1], x1[2] * x2[0] - x1[0] * x2[2], x1[0] * x2[1] - x1[1] * x2[0]},
+                {x2[1] * x0[2] - x2[2] * x0[1], x2[2] * x0[0] - x2[0] * x0[2], x2[0] * x0[1] - x2[1] * x0[0]},
+                {x0[1] * x1[2] - x0[2] * x1[1], x0[2] * x1[0] - x0[0] * x1[2], x0[0] * x1[1] - x0[1] * x1[0]}};
+            const double* bf = &b[6 * static_cast<size_t>(f)];
+            double* cf = &corner[9 * static_cast<size_t>(f)];
+            double* ff = &force[9 * static_cast<size_t>(f)];
+            for (int k = 0; k < 3; ++k) {
+              const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
+              for (int d = 0; d < 3; ++d) {
+                const double pv = pressure * c[k][d] / 6.0;
+                const double du = bj0 * uf[d] + bj1 * uf[3 + d];
+                const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
+                cf[3 * k + d] = pv + rho * A * (dz - du);
+                ff[3 * k + d] = pv - rho * A * du;
+              }
+            }
+          }
+          return acc;
+        },
+        [](Sums a, Sums s) {
+          a.primal += s.primal;
+          a.area += s.area;
+          return a;
+        });
+  }
+
+  // Gathers the corner values into rhs (free rows) and returns the RMS force imbalance / load.
+  double gather(const SimMesh& m) {
+    const double num = par::deterministic_reduce(
+        0, nv, kVertexGrain, 0.0,
+        [&](const par::Range& r, double acc) {
+          for (int32_t v = r.begin(); v != r.end(); ++v) {
+            if (row[v] < 0) continue;
+            double g[3] = {0, 0, 0}, fo[3] = {0, 0, 0};
+            for (int32_t j = m.vf_offset[v]; j < m.vf_offset[v + 1]; ++j) {
+              const int32_t f = m.vf_face[j];
+              const int k = m.tri[f][0] == v ? 0 : (m.tri[f][1] == v ? 1 : 2);
+              for (int d = 0; d < 3; ++d) {
+                g[d] += corner[9 * static_cast<size_t>(f) + 3 * k + d];
+                fo[d] += force[9 * static_cast<size_t>(f) + 3 * k + d];
+              }
+            }
+            const double prox = rho * mu * rest.vertex_area[v];
+            for (int d = 0; d < 3; ++d) rhs[d][row[v]] = g[d] + prox * x[3 * v + d];
+            acc += fo[0] * fo[0] + fo[1] * fo[1] + fo[2] * fo[2];
+          }
+          return acc;
+        },
+        [](double a, double s) { return a + s; });
+    for (size_t k = 0; k < coupling_val.size(); ++k)
+      for (int d = 0; d < 3; ++d) rhs[d][coupling_row[k]] -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
+    return load2 > 0 ? std::sqrt(num / load2) : 0.0;
+  }
+
+  void solve() {
+    par::parallel_for(0, 3, 1, [&](const par::Range& r) {
+      for (int32_t d = r.begin(); d != r.end(); ++d) sol[d] = ldlt.solve(rhs[d]);
+    });
+    for (size_t i = 0; i < free_vertices.size(); ++i)
+      for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol[d][static_cast<Eigen::Index>(i)];
+  }
+};
+
+AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
+AdmmSolver::~AdmmSolver() = default;
+
+void AdmmSolver::reset(SimMesh& mesh, bool warm) {
+  Impl& s = *impl_;
+  const bool same_topology = s.nv == mesh.num_vertices() && s.nf == mesh.num_faces();
+  s.nv = mesh.num_vertices();
+  s.nf = mesh.num_faces();
+  s.rest.build(mesh);
+  s.b.resize(6 * static_cast<size_t>(s.nf));
+  double total_area = 0.0;
+  for (int32_t f = 0; f < s.nf; ++f) {
+    const double a00 = s.rest.inv00[f], a01 = s.rest.inv01[f], a10 = s.rest.inv10[f], a11 = s.rest.inv11[f];
+    double* bf = &s.b[6 * static_cast<size_t>(f)];
+    bf[0] = -(a00 + a10);
+    bf[1] = -(a01 + a11);
+    bf[2] = a00;
+    bf[3] = a01;
+    bf[4] = a10;
+    bf[5] = a11;
+    total_area += s.rest.area[f];
+  }
+  // Size R: a pillow of two discs of radius a has total area 2 pi a^2; membrane tension about p R / 2.
+  const double size = std::sqrt(total_area / (2.0 * std::numbers::pi));
+  s.pressure = 1.0;
+  s.smax = 1.0 + params_.stretch_tolerance;
+  s.rho = params_.rho_scale * s.pressure * size / 2.0;
+  // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
+  s.mu = 1e-4 / (size * size);
+  s.load2 = 0.0;
+  for (int32_t v = 0; v < s.nv; ++v) s.load2 += std::pow(s.pressure * s.rest.vertex_area[v], 2);
+
+  s.row.assign(s.nv, -1);
+  s.free_vertices.clear();
+  for (int32_t v = 0; v < s.nv; ++v)
+    if (!mesh.pinned[v]) {
+      s.row[v] = static_cast<int32_t>(s.free_vertices.size());
+      s.free_vertices.push_back(v);
+    }
+  const int32_t n = static_cast<int32_t>(s.free_vertices.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(9 * static_cast<size_t>(s.nf) + n);
+  s.coupling_val.clear();
+  s.coupling_row.clear();
+  s.coupling_vertex.clear();
+  for (int32_t f = 0; f < s.nf; ++f) {
+    const auto& t = mesh.tri[f];
+    const double* bf = &s.b[6 * static_cast<size_t>(f)];
+    for (int i = 0; i < 3; ++i) {
+      if (s.row[t[i]] < 0) continue;
+      for (int j = 0; j < 3; ++j) {
+        const double val = s.rho * s.rest.area[f] * (bf[2 * i] * bf[2 * j] + bf[2 * i + 1] * bf[2 * j + 1]);
+        if (s.row[t[j]] >= 0) {
+          trip.emplace_back(s.row[t[i]], s.row[t[j]], val);
+        } else {
+          s.coupling_val.push_back(val);
+          s.coupling_row.push_back(s.row[t[i]]);
+          s.coupling_vertex.push_back(t[j]);
+        }
+      }
+    }
+  }
+  for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, s.rho * s.mu * s.rest.vertex_area[s.free_vertices[i]]);
+  Eigen::SparseMatrix<double> K(n, n);
+  K.setFromTriplets(trip.begin(), trip.end());
+  // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology; a fit step
+  // that changes rest lengths needs only the numeric factorization.
+  if (!(same_topology && s.free_vertices == s.analyzed_free)) {
+    s.ldlt.analyzePattern(K);
+    s.analyzed_free = s.free_vertices;
+  }
+  s.ldlt.factorize(K);
+  if (s.ldlt.info() != Eigen::Success) throw NumericalError("the ADMM solver could not factor the cloth's Laplacian");
+  for (auto& r : s.rhs) r.resize(n);
+
+  s.x.resize(3 * static_cast<size_t>(s.nv));
+  for (int32_t v = 0; v < s.nv; ++v) {
+    s.x[3 * v] = mesh.x[v];
+    s.x[3 * v + 1] = mesh.y[v];
+    s.x[3 * v + 2] = mesh.z[v];
+  }
+  s.corner.resize(9 * static_cast<size_t>(s.nf));
+  s.force.resize(9 * static_cast<size_t>(s.nf));
+  if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
+    // Cold start: z = F(x) projected, no stress yet.
+    s.z.assign(6 * static_cast<size_t>(s.nf), 0.0);
+    s.u.assign(6 * static_cast<size_t>(s.nf), 0.0);
+    for (int32_t f = 0; f < s.nf; ++f) {
+      double f0[3], f1[3];
+      s.deformation(mesh, f, f0, f1);
+      clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
+    }
+  }
+  s.face_pass(mesh, false);
+  s.force_residual = s.gather(mesh);
+  status_ = {};
+  status_.residual = s.force_residual;
+  stretch_residual_ = 0.0;
+}
+
+SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
+  Impl& s = *impl_;
+  if (s.nv != mesh.num_vertices() || s.nf != mesh.num_faces()) reset(mesh);
+  for (int64_t it = 0; it < budget && !status_.converged && !status_.exhausted; ++it) {
+    s.solve();
+    const Sums sums = s.face_pass(mesh, true);
+    s.force_residual = s.gather(mesh);
+    stretch_residual_ = sums.area > 0 ? std::sqrt(sums.primal / sums.area) : 0.0;
+    ++status_.cycles;
+    status_.residual = s.force_residual;
+    if (!std::isfinite(s.force_residual) || !std::isfinite(stretch_residual_))
+      throw NumericalError("the ADMM solver produced non-finite positions");
+    status_.converged =
+        s.force_residual < params_.residual_tolerance && stretch_residual_ < params_.stretch_residual_tolerance;
+    status_.exhausted = !status_.converged && status_.cycles >= params_.max_iterations;
+  }
+  for (int32_t v = 0; v < s.nv; ++v) {
+    mesh.x[v] = static_cast<float>(s.x[3 * v]);
+    mesh.y[v] = static_cast<float>(s.x[3 * v + 1]);
+    mesh.z[v] = static_cast<float>(s.x[3 * v + 2]);
+  }
+  status_.max_stretch = max_principal_stretch(mesh, s.rest, s.x) - 1.0;
+  return status_;
+}
+
+}  // namespace plushie

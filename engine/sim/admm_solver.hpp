@@ -1,0 +1,58 @@
+#pragma once
+// The stuffed shape with a hard stretch limit per triangle, by the alternating direction method of
+// multipliers (docs/solver.md). The same equilibrium as the tension-field energy (tension_field.hpp) in
+// its stiff limit: the maximum-volume shape in which no triangle's principal stretch exceeds
+// 1 + stretch_tolerance, compression and wrinkles free. Each triangle t carries a copy z_t of its
+// deformation gradient F_t(x) that must lie in the allowed set C = {3x2 matrices with singular values
+// <= s_max} (a convex set), and a scaled multiplier u_t. One iteration:
+//
+//   x   <- argmin_x  -p grad V(x_k) . x + (rho/2) sum_t A_t |F_t(x) - z_t + u_t|^2 + (rho mu / 2) |x - x_k|^2_M
+//          one solve with the rest cloth's cotangent Laplacian (factored once per rest shape)
+//   z_t <- clamp the singular values of F_t(x) + u_t to s_max (closed form, per triangle)
+//   u_t <- u_t + F_t(x) - z_t
+//
+// At convergence F_t = z_t (the limit holds exactly, not up to a penalty's give), and rho u_t is the
+// cloth's stress (first Piola-Kirchhoff), which balances the pressure. Why this beats the penalty: the
+// stiffness of the linear solve is rho, about the membrane's own tension, not the 250 x tension a
+// penalty needs to hold the stretch to 0.2%, and the Laplacian solve moves the whole cloth at once, so the
+// iteration count barely grows with the mesh.
+//
+// Stopping rule (KKT): the force imbalance |p dV/dx_v - sum_t A_t (rho u_t) dF_t/dx_v| relative to the
+// pressure load p a_v, as an RMS over the cloth, below residual_tolerance, and the RMS distance of the
+// triangles' F from the allowed set below stretch_residual_tolerance. A creeping shape carries unbalanced
+// pressure and is not called converged.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/sim/solver.hpp"
+
+namespace plushie {
+
+struct AdmmParams {
+  double stretch_tolerance = 0.0;             // the fabric's allowed stretch: 0 balloon film, ~0.03 fleece
+  double rho_scale = 4.0;                     // rho in units of the membrane tension p R / 2 (unstable < 2)
+  double residual_tolerance = 0.05;           // RMS force imbalance / pressure load
+  double stretch_residual_tolerance = 1e-3;   // RMS distance of F from the allowed set (strain)
+  int64_t max_iterations = 20000;             // guard
+};
+
+class AdmmSolver final : public Solver {
+ public:
+  explicit AdmmSolver(AdmmParams params = {});
+  ~AdmmSolver() override;
+  std::string_view name() const override { return "admm"; }
+  void reset(SimMesh& mesh, bool warm = false) override;
+  SimStatus run(SimMesh& mesh, int64_t budget) override;
+  const SimStatus& status() const override { return status_; }
+  double stretch_residual() const { return stretch_residual_; }
+
+ private:
+  struct Impl;
+  AdmmParams params_;
+  SimStatus status_;
+  double stretch_residual_ = 0.0;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace plushie

@@ -1,0 +1,163 @@
+// The ADMM solver of the per-triangle stretch limit (engine/sim/admm_solver.hpp): the Mylar balloon at
+// two resolutions, resolution independence, agreement with the paper's cycle, thread-count independence,
+// the stopping rule on a creeping shape, and warm starts.
+#include <doctest/doctest.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/sim/admm_solver.hpp"
+#include "engine/sim/paper_cycle.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+namespace {
+
+struct Shape {
+  double radius, thickness, volume;
+};
+
+// Largest distance from the axis, full height and volume of a pillow made in the xy-plane.
+Shape measure(const SimMesh& m) {
+  double r = 0, zmin = 1e30, zmax = -1e30;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    r = std::max(r, std::hypot(double(m.x[v]), double(m.y[v])));
+    zmin = std::min(zmin, double(m.z[v]));
+    zmax = std::max(zmax, double(m.z[v]));
+  }
+  return {r, zmax - zmin, m.volume()};
+}
+
+// Inflates a pillow of cut radius a with the ADMM solver (balloon film unless told otherwise).
+Shape inflate(Model& m, AdmmParams params = {}) {
+  AdmmSolver s(params);
+  s.reset(m.mesh);
+  const SimStatus st = s.run(m.mesh, 100000);
+  REQUIRE(st.converged);
+  CHECK(s.stretch_residual() < params.stretch_residual_tolerance);
+  CHECK(st.max_stretch < params.stretch_tolerance + 0.01);
+  return measure(m.mesh);
+}
+
+}  // namespace
+
+TEST_CASE("ADMM: two discs inflate to the Mylar balloon's proportions at about 3k and 30k vertices") {
+  // Paulsen (1994): inflated radius 0.76276 x the cut radius, thickness 1.19814 x the inflated radius.
+  const double a = 10.0;
+  Model coarse = test::pillow(a, 0.72);
+  CHECK(coarse.mesh.num_vertices() > 2500);
+  CHECK(coarse.mesh.num_vertices() < 3500);
+  const Shape c = inflate(coarse);
+  CHECK(c.radius / a == doctest::Approx(0.76276).epsilon(0.03));
+  CHECK(c.thickness / c.radius == doctest::Approx(1.19814).epsilon(0.03));
+
+  Model fine = test::pillow(a, 0.23);
+  CHECK(fine.mesh.num_vertices() > 25000);
+  CHECK(fine.mesh.num_vertices() < 35000);
+  const Shape f = inflate(fine);
+  CHECK(f.radius / a == doctest::Approx(0.76276).epsilon(0.015));
+  CHECK(f.thickness / f.radius == doctest::Approx(1.19814).epsilon(0.015));
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;  // 200k vertices take about a minute in Release, far longer instrumented
+#else
+constexpr bool kSanitized = false;
+#endif
+
+TEST_CASE("ADMM: the stuffed shape at about 30k and 200k vertices agrees within 0.5% of its size" *
+          doctest::skip(kSanitized)) {
+  const double a = 10.0;
+  Model mid = test::pillow(a, 0.23), big = test::pillow(a, 0.088);
+  CHECK(big.mesh.num_vertices() > 150000);
+  const Shape s30 = inflate(mid), s200 = inflate(big);
+  const double size = s200.radius;
+  CHECK(std::abs(s30.radius - s200.radius) < 0.005 * size);
+  CHECK(std::abs(s30.thickness - s200.thickness) < 0.005 * size);
+  CHECK(std::cbrt(s30.volume) == doctest::Approx(std::cbrt(s200.volume)).epsilon(0.005));
+}
+
+TEST_CASE("ADMM and the paper's cycle agree at 2k vertices within the edge limit's own error") {
+  // Both allow 3% stretch. The paper's edge-only limit also lets triangles stretch between their edges,
+  // so its pillow comes out a few percent larger (docs/solver.md).
+  Model a = test::pillow(5.0, 0.42), b = a;
+  CHECK(a.mesh.num_vertices() > 1500);
+  CHECK(a.mesh.num_vertices() < 2500);
+  PaperCycleSolver paper;
+  paper.reset(a.mesh);
+  REQUIRE(paper.run(a.mesh, 100000).converged);
+  AdmmParams fleece;
+  fleece.stretch_tolerance = PaperCycleParams{}.stretch_limit;
+  const Shape sb = inflate(b, fleece), sa = measure(a.mesh);
+  CHECK(sa.radius == doctest::Approx(sb.radius).epsilon(0.06));
+  CHECK(sa.thickness == doctest::Approx(sb.thickness).epsilon(0.06));
+  CHECK(sa.radius >= sb.radius * 0.995);
+}
+
+TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
+  auto solve = [](int threads) {
+    Model m = test::pillow(4.0, 0.1);  // about 11k vertices: several chunks per loop
+    AdmmSolver s;
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      s.reset(m.mesh);
+      s.run(m.mesh, 20);
+    });
+    return m.mesh;
+  };
+  const SimMesh a = solve(1), b = solve(2);
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.z == b.z);
+}
+
+TEST_CASE("ADMM's stopping rule does not stop on a shape that is still creeping") {
+  // A pillow that the paper's cycle has only half inflated moves slowly with a tiny pressure step, so a
+  // test on how far the shape moved per cycle would call it done; its force imbalance says otherwise.
+  Model m = test::pillow(3.0, 0.4);
+  PaperCycleParams slow;
+  slow.pressure_step = 0.0005;
+  PaperCycleSolver creep(slow);
+  creep.reset(m.mesh);
+  for (int i = 0; i < 200; ++i) creep.cycle(m.mesh);
+  const double half_volume = m.mesh.volume();
+  AdmmSolver s;
+  s.reset(m.mesh);
+  CHECK(s.status().residual > 10 * AdmmParams{}.residual_tolerance);
+  const SimStatus one = s.run(m.mesh, 1);
+  CHECK_FALSE(one.converged);
+  const SimStatus st = s.run(m.mesh, 100000);
+  CHECK(st.converged);
+  CHECK(st.residual < AdmmParams{}.residual_tolerance);
+  CHECK(m.mesh.volume() > 1.5 * half_volume);
+}
+
+TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equilibrium in a few iterations") {
+  Model m = test::pillow(5.0, 0.3);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  const SimStatus cold = s.run(m.mesh, 100000);
+  REQUIRE(cold.converged);
+  const double v0 = m.mesh.volume();
+  for (auto& r : m.mesh.rest) r *= 1.01f;  // a fit step: the cloth 1% larger
+  s.reset(m.mesh, true);
+  const SimStatus warm = s.run(m.mesh, 100000);
+  REQUIRE(warm.converged);
+  CHECK(warm.cycles * 3 < cold.cycles);
+  CHECK(m.mesh.volume() > v0 * 1.02);  // about 1.01^3 larger
+}
+
+TEST_CASE("ADMM holds pinned vertices where they are") {
+  Model m = test::pillow(3.0, 0.4);
+  m.mesh.pinned[0] = 1;
+  m.mesh.pinned[7] = 1;
+  const float x0 = m.mesh.x[0], y7 = m.mesh.y[7];
+  AdmmSolver s;
+  s.reset(m.mesh);
+  s.run(m.mesh, 50);
+  CHECK(m.mesh.x[0] == x0);
+  CHECK(m.mesh.y[7] == y7);
+  CHECK(m.mesh.volume() > 1.0);  // the rest inflated around them
+}
