@@ -9,10 +9,11 @@
 //   create: a full create (stroke -> converged, fitted pattern), wall time, cycles and fit iterations
 // --quick skips the 200k create (minutes on 2 cores). Figures go to docs/performance.md.
 //
-//   plushie_bench --stuffed [--max-vertices N]
+//   plushie_bench --stuffed [--max-vertices N] [--solver NAME]
 //
 // Time from the flat pattern to the stuffed shape (no fitting), with each solver: the paper's cycle with
-// its projection, and one-level L-BFGS on the tension field; scenes up to N vertices (default 25,000).
+// its projection and one-level L-BFGS on the tension field (the baselines, on scenes up to N vertices,
+// default 25,000), and ADMM with the hard per-triangle limit (every scene). --solver NAME runs one only.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -69,7 +70,8 @@ int stuffed_table(int max_vertices, const char* only) {
       m.edge_length = sc.edge_length;
       ops::CreateOperation op(circle(10.0, 400), View{});
       op.construct(m);
-      if (m.mesh.num_vertices() > max_vertices) continue;
+      // The baselines take minutes at 20k and hours at 200k; ADMM runs every scene.
+      if (kind != 2 && m.mesh.num_vertices() > max_vertices) continue;
       std::unique_ptr<Solver> solver;
       if (kind == 0) solver = std::make_unique<PaperCycleSolver>();
       else if (kind == 1) solver = std::make_unique<EnergySolver>();

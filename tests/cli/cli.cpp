@@ -200,6 +200,12 @@ TEST_CASE("output folder and solver options are checked before any work") {
   CHECK(tf.code == 0);
   const auto report = nlohmann::json::parse(test::read_file(dir.path / "tf" / "report.json"));
   CHECK(report["model"]["max_stretch"].get<double>() < 0.02);
+  const CliResult admm = invoke({"run", design, "--out", (dir.path / "admm").string(), "--solver", "admm"});
+  INFO(admm.err);
+  CHECK(admm.code == 0);
+  const auto admm_report = nlohmann::json::parse(test::read_file(dir.path / "admm" / "report.json"));
+  CHECK(admm_report["ops"][0]["converged"] == true);
+  CHECK(admm_report["model"]["max_stretch"].get<double>() < 0.01);  // balloon film: the limit is held
 }
 
 TEST_CASE("demo runs the shipped bear end to end") {

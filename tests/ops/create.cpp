@@ -216,7 +216,7 @@ TEST_CASE("the runner reports intermediate shapes and can be cancelled") {
   opt.cancel = &cancel;
   opt.on_shape = [&](const Model& w, const RunProgress& p) {
     ++shapes;
-    if (p.cycles > 30) cancel = true;  // well before the fit is done (ADMM: about 60 iterations per fit step)
+    if (p.cycles > 300) cancel = true;
   };
   CHECK_THROWS_AS(run_operation(m, op, opt), Cancelled);
   CHECK(shapes >= 3);
