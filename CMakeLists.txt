@@ -32,6 +32,16 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)          # no version: Debian's package ships no version file
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
+# CHOLMOD (libsuitesparse-dev): Debian 12's SuiteSparse 5.12 ships no CMake package, so find it by hand.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+if(NOT CHOLMOD_INCLUDE_DIR OR NOT CHOLMOD_LIBRARY OR NOT SUITESPARSECONFIG_LIBRARY)
+  message(FATAL_ERROR "CHOLMOD not found: install libsuitesparse-dev (tools/deps.sh does)")
+endif()
+add_library(plushie_cholmod INTERFACE)
+target_include_directories(plushie_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(plushie_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

@@ -20,6 +20,7 @@ add_library(plushie_engine
 )
 target_include_directories(plushie_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_engine PUBLIC TBB::tbb Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json)
+target_link_libraries(plushie_engine PRIVATE plushie_cholmod)
 target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
 
 # CGAL's mesher is header-heavy: one translation unit in its own library, compiled once.

@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages Plushie builds with, when any is missing. Sourced by demo.sh and test.sh.
 set -euo pipefail
 PLUSHIE_PACKAGES=(cmake ninja-build g++ ccache pkg-config
-  libtbb-dev libeigen3-dev libopenmesh-dev libcgal-dev nlohmann-json3-dev doctest-dev
+  libtbb-dev libeigen3-dev libsuitesparse-dev libopenblas-serial-dev libopenmesh-dev libcgal-dev nlohmann-json3-dev
+  doctest-dev
   libcairo2-dev libpolyclipping-dev poppler-utils
   libglfw3-dev libimgui-dev libosd-dev libstb-dev xvfb xauth libgl1-mesa-dri)
 # The reliability checks (tools/fuzz.sh, sanitizer builds) also need clang's libFuzzer and python3.

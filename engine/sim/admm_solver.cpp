@@ -6,11 +6,11 @@
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
-// par::deterministic_reduce over a fixed split; the sparse factorization and the three back-substitutions
-// (one per coordinate, possibly on different threads) are serial code that sees the same numbers.
+// par::deterministic_reduce over a fixed split; the sparse factorization and the back-substitution
+// (CHOLMOD with a serial BLAS, called from one thread) are serial code that sees the same numbers.
 #include "engine/sim/admm_solver.hpp"
 
-#include <Eigen/SparseCholesky>
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -40,7 +40,7 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
   if (dev > 1e-14 * (a + c)) {
     if (std::abs(l1 - c) >= std::abs(l1 - a)) { vx = l1 - c; vy = b; }
     else { vx = b; vy = l1 - a; }
-    const double n = std::hypot(vx, vy);
+    const double n = std::sqrt(vx * vx + vy * vy);  // not std::hypot: a third of the face pass
     vx /= n;
     vy /= n;
   } else {
@@ -81,8 +81,11 @@ struct AdmmSolver::Impl {
   std::vector<int32_t> free_vertices, analyzed_free;
   std::vector<double> coupling_val;  // L entries between a free row and a pinned vertex
   std::vector<int32_t> coupling_row, coupling_vertex;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-  Eigen::VectorXd rhs[3], sol[3];
+  // CHOLMOD's supernodal Cholesky: against Eigen's SimplicialLDLT at 200k vertices the factorization takes
+  // 0.78 s instead of 2.1 s and the three-column solve about half the time (docs/performance.md).
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol;
+  Eigen::VectorXd rhs[3];
+  Eigen::MatrixXd rhs3, sol3;
   double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0;
   double load2 = 0.0;  // sum over vertices of (p a_v)^2
   double force_residual = 0.0;
@@ -187,11 +190,11 @@ struct AdmmSolver::Impl {
   }
 
   void solve() {
-    par::parallel_for(0, 3, 1, [&](const par::Range& r) {
-      for (int32_t d = r.begin(); d != r.end(); ++d) sol[d] = ldlt.solve(rhs[d]);
-    });
+    // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
+    for (int d = 0; d < 3; ++d) rhs3.col(d) = rhs[d];
+    sol3 = chol.solve(rhs3);
     for (size_t i = 0; i < free_vertices.size(); ++i)
-      for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol[d][static_cast<Eigen::Index>(i)];
+      for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol3(static_cast<Eigen::Index>(i), d);
   }
 };
 
@@ -263,12 +266,13 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology; a fit step
   // that changes rest lengths needs only the numeric factorization.
   if (!(same_topology && s.free_vertices == s.analyzed_free)) {
-    s.ldlt.analyzePattern(K);
+    s.chol.analyzePattern(K);
     s.analyzed_free = s.free_vertices;
   }
-  s.ldlt.factorize(K);
-  if (s.ldlt.info() != Eigen::Success) throw NumericalError("the ADMM solver could not factor the cloth's Laplacian");
+  s.chol.factorize(K);
+  if (s.chol.info() != Eigen::Success) throw NumericalError("the ADMM solver could not factor the cloth's Laplacian");
   for (auto& r : s.rhs) r.resize(n);
+  s.rhs3.resize(n, 3);
 
   s.x.resize(3 * static_cast<size_t>(s.nv));
   for (int32_t v = 0; v < s.nv; ++v) {
