@@ -12,8 +12,11 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 
 #include "engine/core/error.hpp"
@@ -62,6 +65,8 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
   }
 }
 
+constexpr int64_t kCheckEvery = 4;
+
 struct Sums {
   double primal = 0.0;  // sum A |F - z|^2
   double area = 0.0;
@@ -74,8 +79,11 @@ struct AdmmSolver::Impl {
   TriangleRest rest;
   std::vector<double> b;       // per face 6: dF/dx_c column j, index 2c + j
   std::vector<double> z, u;    // per face 6: column 0 xyz, column 1 xyz
-  std::vector<double> corner;  // per face 9: the face's share of the next right-hand side, per corner xyz
-  std::vector<double> force;   // per face 9: the face's share of the force imbalance
+  // per face 18, per corner k at 6k: the face's share of the next right-hand side (xyz), then of the
+  // force imbalance (xyz; written only on iterations that check convergence). One array, so that the
+  // gather reads one cache line per face visit.
+  std::vector<double> out;
+  std::vector<int32_t> slot;   // per vf_face entry j of vertex v: the offset 18 f + 6 k of v's corner
   std::vector<double> x;       // #V x 3
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
   std::vector<int32_t> free_vertices, analyzed_free;
@@ -84,8 +92,7 @@ struct AdmmSolver::Impl {
   // CHOLMOD's supernodal Cholesky: against Eigen's SimplicialLDLT at 200k vertices the factorization takes
   // 0.78 s instead of 2.1 s and the three-column solve about half the time (docs/performance.md).
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol;
-  Eigen::VectorXd rhs[3];
-  Eigen::MatrixXd rhs3, sol3;
+  Eigen::MatrixXd rhs3, sol3;  // free rows x 3 coordinates
   double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0;
   double load2 = 0.0;  // sum over vertices of (p a_v)^2
   double force_residual = 0.0;
@@ -103,7 +110,7 @@ struct AdmmSolver::Impl {
   // One pass over faces at the current x: optionally the z and u updates, then each face's corner
   // contributions to the next right-hand side (pressure + rho A D^T (z - u)) and to the force imbalance
   // (pressure - rho A D^T u). Returns the primal sums.
-  Sums face_pass(const SimMesh& m, bool update_multipliers) {
+  Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     return par::deterministic_reduce(
         0, nf, kFaceGrain, Sums{},
         [&](const par::Range& r, Sums acc) {
@@ -139,16 +146,16 @@ struct AdmmSolver::Impl {
                 {x2[1] * x0[2] - x2[2] * x0[1], x2[2] * x0[0] - x2[0] * x0[2], x2[0] * x0[1] - x2[1] * x0[0]},
                 {x0[1] * x1[2] - x0[2] * x1[1], x0[2] * x1[0] - x0[0] * x1[2], x0[0] * x1[1] - x0[1] * x1[0]}};
             const double* bf = &b[6 * static_cast<size_t>(f)];
-            double* cf = &corner[9 * static_cast<size_t>(f)];
-            double* ff = &force[9 * static_cast<size_t>(f)];
+            double* of = &out[18 * static_cast<size_t>(f)];
+            const double rA = rho * A, p6 = pressure / 6.0;
             for (int k = 0; k < 3; ++k) {
               const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
               for (int d = 0; d < 3; ++d) {
-                const double pv = pressure * c[k][d] / 6.0;
+                const double pv = p6 * c[k][d];
                 const double du = bj0 * uf[d] + bj1 * uf[3 + d];
                 const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
-                cf[3 * k + d] = pv + rho * A * (dz - du);
-                ff[3 * k + d] = pv - rho * A * du;
+                of[6 * k + d] = pv + rA * (dz - du);
+                if (with_force) of[6 * k + 3 + d] = pv - rA * du;
               }
             }
           }
@@ -161,8 +168,9 @@ struct AdmmSolver::Impl {
         });
   }
 
-  // Gathers the corner values into rhs (free rows) and returns the RMS force imbalance / load.
-  double gather(const SimMesh& m) {
+  // Gathers the corner values into rhs (free rows); with_force: also returns the RMS force imbalance /
+  // load (else 0).
+  double gather(const SimMesh& m, bool with_force) {
     const double num = par::deterministic_reduce(
         0, nv, kVertexGrain, 0.0,
         [&](const par::Range& r, double acc) {
@@ -170,35 +178,55 @@ struct AdmmSolver::Impl {
             if (row[v] < 0) continue;
             double g[3] = {0, 0, 0}, fo[3] = {0, 0, 0};
             for (int32_t j = m.vf_offset[v]; j < m.vf_offset[v + 1]; ++j) {
-              const int32_t f = m.vf_face[j];
-              const int k = m.tri[f][0] == v ? 0 : (m.tri[f][1] == v ? 1 : 2);
-              for (int d = 0; d < 3; ++d) {
-                g[d] += corner[9 * static_cast<size_t>(f) + 3 * k + d];
-                fo[d] += force[9 * static_cast<size_t>(f) + 3 * k + d];
+              const double* o = &out[static_cast<size_t>(slot[j])];
+              g[0] += o[0];
+              g[1] += o[1];
+              g[2] += o[2];
+              if (with_force) {
+                fo[0] += o[3];
+                fo[1] += o[4];
+                fo[2] += o[5];
               }
             }
             const double prox = rho * mu * rest.vertex_area[v];
-            for (int d = 0; d < 3; ++d) rhs[d][row[v]] = g[d] + prox * x[3 * v + d];
+            for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d] + prox * x[3 * v + d];
             acc += fo[0] * fo[0] + fo[1] * fo[1] + fo[2] * fo[2];
           }
           return acc;
         },
         [](double a, double s) { return a + s; });
     for (size_t k = 0; k < coupling_val.size(); ++k)
-      for (int d = 0; d < 3; ++d) rhs[d][coupling_row[k]] -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
+      for (int d = 0; d < 3; ++d) rhs3(coupling_row[k], d) -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
     return load2 > 0 ? std::sqrt(num / load2) : 0.0;
   }
 
   void solve() {
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
-    for (int d = 0; d < 3; ++d) rhs3.col(d) = rhs[d];
     sol3 = chol.solve(rhs3);
     for (size_t i = 0; i < free_vertices.size(); ++i)
       for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol3(static_cast<Eigen::Index>(i), d);
   }
 };
 
-AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
+namespace {
+
+// Debian's CHOLMOD is built with OpenMP and opens parallel regions of its own (clearing its flags, among
+// others). They would compete with TBB's workers for the same cores and, uninstrumented, make
+// ThreadSanitizer report races inside libgomp. Max active levels 0 makes every OpenMP region run on the
+// calling thread. Looked up at run time: libgomp is there only as CHOLMOD's dependency.
+void keep_openmp_serial() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetLevels = void (*)(int);
+    if (auto* set = reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) set(0);
+  });
+}
+
+}  // namespace
+
+AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {
+  keep_openmp_serial();
+}
 AdmmSolver::~AdmmSolver() = default;
 
 void AdmmSolver::reset(SimMesh& mesh, bool warm) {
@@ -271,7 +299,6 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   }
   s.chol.factorize(K);
   if (s.chol.info() != Eigen::Success) throw NumericalError("the ADMM solver could not factor the cloth's Laplacian");
-  for (auto& r : s.rhs) r.resize(n);
   s.rhs3.resize(n, 3);
 
   s.x.resize(3 * static_cast<size_t>(s.nv));
@@ -280,8 +307,14 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.x[3 * v + 1] = mesh.y[v];
     s.x[3 * v + 2] = mesh.z[v];
   }
-  s.corner.resize(9 * static_cast<size_t>(s.nf));
-  s.force.resize(9 * static_cast<size_t>(s.nf));
+  s.out.assign(18 * static_cast<size_t>(s.nf), 0.0);
+  s.slot.resize(mesh.vf_face.size());
+  for (int32_t v = 0; v < s.nv; ++v)
+    for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
+      const int32_t f = mesh.vf_face[j];
+      const int k = mesh.tri[f][0] == v ? 0 : (mesh.tri[f][1] == v ? 1 : 2);
+      s.slot[j] = 18 * f + 6 * k;
+    }
   if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
     // Cold start: z = F(x) projected, no stress yet.
     s.z.assign(6 * static_cast<size_t>(s.nf), 0.0);
@@ -292,8 +325,8 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
     }
   }
-  s.face_pass(mesh, false);
-  s.force_residual = s.gather(mesh);
+  s.face_pass(mesh, false, true);
+  s.force_residual = s.gather(mesh, true);
   status_ = {};
   status_.residual = s.force_residual;
   stretch_residual_ = 0.0;
@@ -304,16 +337,23 @@ SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
   if (s.nv != mesh.num_vertices() || s.nf != mesh.num_faces()) reset(mesh);
   for (int64_t it = 0; it < budget && !status_.converged && !status_.exhausted; ++it) {
     s.solve();
-    const Sums sums = s.face_pass(mesh, true);
-    s.force_residual = s.gather(mesh);
-    stretch_residual_ = sums.area > 0 ? std::sqrt(sums.primal / sums.area) : 0.0;
     ++status_.cycles;
-    status_.residual = s.force_residual;
-    if (!std::isfinite(s.force_residual) || !std::isfinite(stretch_residual_))
+    // The force imbalance costs a third of the face pass and the gather: measured every kCheckEvery
+    // iterations only (counted from the reset, so the stopping iteration does not depend on the budgets).
+    const bool check = status_.cycles % kCheckEvery == 0;
+    const Sums sums = s.face_pass(mesh, true, check);
+    const double fr = s.gather(mesh, check);
+    stretch_residual_ = sums.area > 0 ? std::sqrt(sums.primal / sums.area) : 0.0;
+    if (!std::isfinite(stretch_residual_) || !std::isfinite(s.x[0]))
       throw NumericalError("the ADMM solver produced non-finite positions");
+    status_.exhausted = status_.cycles >= params_.max_iterations;
+    if (!check) continue;
+    s.force_residual = fr;
+    status_.residual = s.force_residual;
+    if (!std::isfinite(s.force_residual)) throw NumericalError("the ADMM solver produced non-finite positions");
     status_.converged =
         s.force_residual < params_.residual_tolerance && stretch_residual_ < params_.stretch_residual_tolerance;
-    status_.exhausted = !status_.converged && status_.cycles >= params_.max_iterations;
+    status_.exhausted = !status_.converged && status_.exhausted;
   }
   for (int32_t v = 0; v < s.nv; ++v) {
     mesh.x[v] = static_cast<float>(s.x[3 * v]);

@@ -126,7 +126,7 @@ TEST_CASE("ADMM's stopping rule does not stop on a shape that is still creeping"
   AdmmSolver s;
   s.reset(m.mesh);
   CHECK(s.status().residual > 10 * AdmmParams{}.residual_tolerance);
-  const SimStatus one = s.run(m.mesh, 1);
+  const SimStatus one = s.run(m.mesh, 4);  // one convergence check (every 4 iterations)
   CHECK_FALSE(one.converged);
   const SimStatus st = s.run(m.mesh, 100000);
   CHECK(st.converged);
