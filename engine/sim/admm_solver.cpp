@@ -86,7 +86,8 @@ struct AdmmSolver::Impl {
   std::vector<int32_t> slot;   // per vf_face entry j of vertex v: the offset 18 f + 6 k of v's corner
   std::vector<double> x;       // #V x 3
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
-  std::vector<int32_t> free_vertices, analyzed_free;
+  std::vector<int32_t> free_vertices;
+  std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
   std::vector<double> coupling_val;  // L entries between a free row and a pinned vertex
   std::vector<int32_t> coupling_row, coupling_vertex;
   // CHOLMOD's supernodal Cholesky: against Eigen's SimplicialLDLT at 200k vertices the factorization takes
@@ -201,6 +202,7 @@ struct AdmmSolver::Impl {
   }
 
   void solve() {
+    if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
     sol3 = chol.solve(rhs3);
     for (size_t i = 0; i < free_vertices.size(); ++i)
@@ -291,14 +293,21 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, s.rho * s.mu * s.rest.vertex_area[s.free_vertices[i]]);
   Eigen::SparseMatrix<double> K(n, n);
   K.setFromTriplets(trip.begin(), trip.end());
-  // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology; a fit step
-  // that changes rest lengths needs only the numeric factorization.
-  if (!(same_topology && s.free_vertices == s.analyzed_free)) {
-    s.chol.analyzePattern(K);
-    s.analyzed_free = s.free_vertices;
+  K.makeCompressed();
+  // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology or the pins;
+  // a fit step that changes rest lengths needs only the numeric factorization.
+  const std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
+  const std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+  if (n > 0) {
+    if (outer != s.analyzed_outer || inner != s.analyzed_inner) {
+      s.chol.analyzePattern(K);
+      s.analyzed_outer = outer;
+      s.analyzed_inner = inner;
+    }
+    s.chol.factorize(K);
+    if (s.chol.info() != Eigen::Success)
+      throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
   }
-  s.chol.factorize(K);
-  if (s.chol.info() != Eigen::Success) throw NumericalError("the ADMM solver could not factor the cloth's Laplacian");
   s.rhs3.resize(n, 3);
 
   s.x.resize(3 * static_cast<size_t>(s.nv));

@@ -160,4 +160,12 @@ TEST_CASE("ADMM holds pinned vertices where they are") {
   CHECK(m.mesh.x[0] == x0);
   CHECK(m.mesh.y[7] == y7);
   CHECK(m.mesh.volume() > 1.0);  // the rest inflated around them
+
+  Model all = test::pillow(3.0, 0.4);  // nothing free: nothing moves, nothing to factor
+  std::fill(all.mesh.pinned.begin(), all.mesh.pinned.end(), uint8_t{1});
+  const std::vector<float> before = all.mesh.z;
+  AdmmSolver none;
+  none.reset(all.mesh);
+  none.run(all.mesh, 8);
+  CHECK(all.mesh.z == before);
 }
