@@ -1,8 +1,8 @@
 // ADMM for the stuffed shape under a hard per-triangle stretch limit (admm_solver.hpp).
 //
 // Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset
-// Writes: per face its own slots of z, u and corner (9 values); per vertex its own rhs and force slots;
-//         x/y/z of the mesh after run()
+// Writes: per face its own slots of z, u (6 values each) and out (18: each corner's right-hand side and
+//         force imbalance); per free vertex its own row of rhs3; x/y/z of the mesh after run()
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
