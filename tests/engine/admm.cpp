@@ -15,20 +15,8 @@ using namespace plushie;
 
 namespace {
 
-struct Shape {
-  double radius, thickness, volume;
-};
-
-// Largest distance from the axis, full height and volume of a pillow made in the xy-plane.
-Shape measure(const SimMesh& m) {
-  double r = 0, zmin = 1e30, zmax = -1e30;
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    r = std::max(r, std::hypot(double(m.x[v]), double(m.y[v])));
-    zmin = std::min(zmin, double(m.z[v]));
-    zmax = std::max(zmax, double(m.z[v]));
-  }
-  return {r, zmax - zmin, m.volume()};
-}
+using Shape = test::PillowShape;
+constexpr auto measure = test::measure_pillow;
 
 // Inflates a pillow of cut radius a with the ADMM solver (balloon film unless told otherwise).
 Shape inflate(Model& m, AdmmParams params = {}) {

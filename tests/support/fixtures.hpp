@@ -1,5 +1,6 @@
 #pragma once
-// Shared test fixtures: circle strokes, a pillow model, temporary folders, file reading.
+// Shared test fixtures: circle strokes, a pillow model and its measures, temporary folders, file reading.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,20 @@ inline Model pillow(double radius, double edge_length) {
   ops::CreateOperation op(circle(radius, 64), View{});
   op.construct(m);
   return m;
+}
+
+// Largest distance from the axis, full height and enclosed volume of a pillow made in the xy-plane.
+struct PillowShape {
+  double radius, thickness, volume;
+};
+inline PillowShape measure_pillow(const SimMesh& m) {
+  double r = 0, zmin = 1e30, zmax = -1e30;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    r = std::max(r, std::hypot(double(m.x[v]), double(m.y[v])));
+    zmin = std::min(zmin, double(m.z[v]));
+    zmax = std::max(zmax, double(m.z[v]));
+  }
+  return {r, zmax - zmin, m.volume()};
 }
 
 inline std::string read_file(const std::filesystem::path& p) {
