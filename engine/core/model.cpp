@@ -34,6 +34,10 @@ void Model::compile() {
   }
   rest_count_.assign(mesh.num_edges(), 0.0f);
   for (const auto& s : rest_sources_) rest_count_[s.edge] += 1.0f;
+  // An edge that two patch sides map onto is sewn: the seam's fabric (doubled, with its allowance folded
+  // inside) resists bending along it.
+  mesh.seam.assign(mesh.num_edges(), 0);
+  for (int32_t e = 0; e < mesh.num_edges(); ++e) mesh.seam[e] = rest_count_[e] >= 2.0f;
   update_rest_lengths();
 }
 

@@ -11,6 +11,7 @@ void SimMesh::build_topology() {
   if (static_cast<int32_t>(y.size()) != nv || static_cast<int32_t>(z.size()) != nv)
     throw std::logic_error("SimMesh: x, y, z differ in size");
   pinned.assign(nv, 0);
+  seam.clear();  // known only to the pattern (Model::compile)
 
   // Unique edges: sort directed (min, max, face) records, then merge equal keys.
   struct HalfRec {

@@ -16,6 +16,8 @@
 //              two vertices of one colour share an edge (greedy colouring in vertex order), so a colour
 //              can be updated in parallel, Gauss-Seidel style, without races
 //   pinned[v]  1 where the simulation must not move v (positional constraints of later operations)
+//   seam[e]    1 where edge e is sewn (it comes from two patch boundaries, or twice from one for a dart);
+//              set by Model::compile, empty for a mesh built without a pattern
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -31,6 +33,7 @@ struct SimMesh {
   std::vector<int32_t> ve_offset, ve_edge;
   std::vector<int32_t> color_offset, color_vertex;
   std::vector<uint8_t> pinned;
+  std::vector<uint8_t> seam;
 
   int32_t num_vertices() const { return static_cast<int32_t>(x.size()); }
   int32_t num_faces() const { return static_cast<int32_t>(tri.size()); }

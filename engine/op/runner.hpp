@@ -28,16 +28,16 @@ struct RunProgress {
 };
 
 enum class SolverKind {
-  PaperCycle,    // the paper's cycle with the final projection (engine/sim/paper_cycle.hpp), the default
+  PaperCycle,    // the paper's cycle with the final projection (engine/sim/paper_cycle.hpp)
   TensionField,  // L-BFGS on the per-triangle stretch-limit energy (engine/sim/energy_solver.hpp)
-  Admm,          // the same limit held exactly, by ADMM (engine/sim/admm_solver.hpp)
+  Admm,          // the same limit held exactly, by ADMM (engine/sim/admm_solver.hpp), the default
 };
 
 // "paper-cycle", "tension-field" or "admm"; throws InputError for anything else.
 SolverKind solver_kind_from_name(std::string_view name);
 
 struct RunOptions {
-  SolverKind solver = SolverKind::PaperCycle;
+  SolverKind solver = SolverKind::Admm;
   PaperCycleParams sim;
   EnergyParams energy;
   AdmmParams admm;

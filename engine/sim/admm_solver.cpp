@@ -1,6 +1,7 @@
 // ADMM for the stuffed shape under a hard per-triangle stretch limit (admm_solver.hpp).
 //
-// Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset
+// Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset; seam, ve_offset/
+//         ve_edge and the edges' rest lengths for the seams' bending stiffness (at reset)
 // Writes: per face its own slots of z, u (6 values each) and out (18: each corner's right-hand side and
 //         force imbalance); per free vertex its own row of rhs3; x/y/z of the mesh after run()
 //
@@ -90,6 +91,9 @@ struct AdmmSolver::Impl {
   std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
   std::vector<double> coupling_val;  // L entries between a free row and a pinned vertex
   std::vector<int32_t> coupling_row, coupling_vertex;
+  // The seams' bending stiffness Kb (part of the system matrix) row by row, for the force imbalance.
+  std::vector<int32_t> bend_offset, bend_vertex;
+  std::vector<double> bend_coef;
   // CHOLMOD's supernodal Cholesky: against Eigen's SimplicialLDLT at 200k vertices the factorization takes
   // 0.78 s instead of 2.1 s and the three-column solve about half the time (docs/performance.md).
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol;
@@ -189,6 +193,9 @@ struct AdmmSolver::Impl {
                 fo[2] += o[5];
               }
             }
+            if (with_force)
+              for (int32_t j = bend_offset[v]; j < bend_offset[v + 1]; ++j)
+                for (int d = 0; d < 3; ++d) fo[d] -= bend_coef[j] * x[3 * bend_vertex[j] + d];
             const double prox = rho * mu * rest.vertex_area[v];
             for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d] + prox * x[3 * v + d];
             acc += fo[0] * fo[0] + fo[1] * fo[1] + fo[2] * fo[2];
@@ -200,6 +207,9 @@ struct AdmmSolver::Impl {
       for (int d = 0; d < 3; ++d) rhs3(coupling_row[k], d) -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
     return load2 > 0 ? std::sqrt(num / load2) : 0.0;
   }
+
+  // Adds the seams' bending stiffness (kb) to the system matrix's triplets and fills bend_*.
+  void add_seam_bending(const SimMesh& m, double kb, std::vector<Eigen::Triplet<double>>& trip);
 
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
@@ -225,6 +235,55 @@ void keep_openmp_serial() {
 }
 
 }  // namespace
+
+// The seams' bending energy kb/2 sum_v w_v |kappa_v|^2 over every vertex v with exactly two seam edges
+// (to a and b; ends and junctions of seams have none): kappa_v = ((x_a - x_v) / l_a + (x_b - x_v) / l_b) /
+// w_v, w_v = (l_a + l_b) / 2 with the rest lengths, the discrete curvature of the seam line. Quadratic with
+// a constant Hessian, so it joins the system matrix and costs nothing per iteration.
+void AdmmSolver::Impl::add_seam_bending(const SimMesh& m, double kb, std::vector<Eigen::Triplet<double>>& trip) {
+  Impl& s = *this;
+  std::vector<std::vector<std::pair<int32_t, double>>> rows(s.nv);
+  if (kb > 0 && static_cast<int32_t>(m.seam.size()) == m.num_edges()) {
+    for (int32_t v = 0; v < s.nv; ++v) {
+      int32_t nb[2], ed[2], count = 0;
+      for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) {
+        const int32_t e = m.ve_edge[k] >> 1;
+        if (!m.seam[e]) continue;
+        if (count < 2) {
+          nb[count] = m.other_end(m.ve_edge[k]);
+          ed[count] = e;
+        }
+        ++count;
+      }
+      if (count != 2) continue;
+      const double la = m.rest[ed[0]], lb = m.rest[ed[1]];
+      if (!(la > 0 && lb > 0)) continue;
+      const int32_t id[3] = {nb[0], v, nb[1]};
+      const double c[3] = {1.0 / la, -(1.0 / la + 1.0 / lb), 1.0 / lb};
+      const double scale = kb * 2.0 / (la + lb);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) rows[id[i]].emplace_back(id[j], scale * c[i] * c[j]);
+    }
+  }
+  s.bend_offset.assign(s.nv + 1, 0);
+  s.bend_vertex.clear();
+  s.bend_coef.clear();
+  for (int32_t v = 0; v < s.nv; ++v) {
+    for (const auto& [w, val] : rows[v]) {
+      s.bend_vertex.push_back(w);
+      s.bend_coef.push_back(val);
+      if (s.row[v] < 0) continue;
+      if (s.row[w] >= 0) {
+        trip.emplace_back(s.row[v], s.row[w], val);
+      } else {
+        s.coupling_val.push_back(val);
+        s.coupling_row.push_back(s.row[v]);
+        s.coupling_vertex.push_back(w);
+      }
+    }
+    s.bend_offset[v + 1] = static_cast<int32_t>(s.bend_vertex.size());
+  }
+}
 
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {
   keep_openmp_serial();
@@ -291,6 +350,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     }
   }
   for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, s.rho * s.mu * s.rest.vertex_area[s.free_vertices[i]]);
+  s.add_seam_bending(mesh, params_.seam_bending * s.pressure * std::pow(size, 4), trip);
   Eigen::SparseMatrix<double> K(n, n);
   K.setFromTriplets(trip.begin(), trip.end());
   K.makeCompressed();

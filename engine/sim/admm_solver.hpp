@@ -7,7 +7,9 @@
 // <= s_max} (a convex set), and a scaled multiplier u_t. One iteration:
 //
 //   x   <- argmin_x  -p grad V(x_k) . x + (rho/2) sum_t A_t |F_t(x) - z_t + u_t|^2 + (rho mu / 2) |x - x_k|^2_M
-//          one solve with the rest cloth's cotangent Laplacian (factored once per rest shape)
+//                    + (1/2) x^T Kb x
+//          one solve with the rest cloth's cotangent Laplacian plus the seams' bending stiffness Kb
+//          (factored once per rest shape)
 //   z_t <- clamp the singular values of F_t(x) + u_t to s_max (closed form, per triangle)
 //   u_t <- u_t + F_t(x) - z_t
 //
@@ -17,7 +19,11 @@
 // penalty needs to hold the stretch to 0.2%, and the Laplacian solve moves the whole cloth at once, so the
 // iteration count barely grows with the mesh.
 //
-// Stopping rule (KKT): the force imbalance |p dV/dx_v - sum_t A_t (rho u_t) dF_t/dx_v| relative to the
+// The seams bend like a thin rod (kb/2 times the squared curvature of the seam line, kb = seam_bending x
+// p R^4): sewn fabric is stiff along a seam, and without it the stretch-only membrane leaves the seam free
+// to scallop and grow fins, which a fit then chases (docs/solver.md).
+//
+// Stopping rule (KKT): the force imbalance |p dV/dx_v - sum_t A_t (rho u_t) dF_t/dx_v - (Kb x)_v| relative to the
 // pressure load p a_v, as an RMS over the cloth, below residual_tolerance, and the RMS distance of the
 // triangles' F from the allowed set below stretch_residual_tolerance. A creeping shape carries unbalanced
 // pressure and is not called converged.
@@ -34,6 +40,9 @@ struct AdmmParams {
   double rho_scale = 4.0;                     // rho in units of the membrane tension p R / 2 (unstable < 2)
   double residual_tolerance = 0.05;           // RMS force imbalance / pressure load
   double stretch_residual_tolerance = 1e-3;   // RMS distance of F from the allowed set (strain)
+  // Bending stiffness of the seams, kb / (p R^4) (R: the model's size). Sewn fabric resists bending along
+  // a seam; without it the seam of a balloon-film pillow has no stiffness against scalloping and fins.
+  double seam_bending = 1e-5;
   int64_t max_iterations = 20000;             // guard
 };
 

@@ -47,6 +47,10 @@ TEST_CASE("ADMM: two discs inflate to the Mylar balloon's proportions at about 3
   const Shape f = inflate(fine);
   CHECK(f.radius / a == doctest::Approx(0.76276).epsilon(0.015));
   CHECK(f.thickness / f.radius == doctest::Approx(1.19814).epsilon(0.015));
+  // The seam's bending stiffness keeps it round (measured without it: spread 2.1% at 3k, 1.0% at 30k; with it 1.0% and 0.13%).
+  MESSAGE("seam spread " << c.rim_spread << " at 3k, " << f.rim_spread << " at 30k");
+  CHECK(c.rim_spread < 0.015);  // 0.72 cm edges: the coarse rim itself is uneven
+  CHECK(f.rim_spread < 0.005);
 }
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)

@@ -102,7 +102,7 @@ TEST_CASE("an operation cancelled half-way changes nothing") {
   RunOptions opt;
   opt.cancel = &cancel;
   opt.on_shape = [&](const Model&, const RunProgress& p) {
-    if (p.cycles >= 200) cancel = true;
+    if (p.cycles >= 20) cancel = true;  // ADMM: about a tenth of its solve
   };
   nlohmann::json j = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
   for (const auto& p : test::circle(3.0, 30)) j["stroke"].push_back({p.x(), p.y()});

@@ -135,6 +135,23 @@ TEST_CASE("create on a circle fits the silhouette within 1% of its size") {
   CHECK(zmax - zmin < 16.0f);
 }
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;  // 20k vertices through a whole fit: about 1 s in Release, minutes instrumented
+#else
+constexpr bool kSanitized = false;
+#endif
+
+TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no fins" * doctest::skip(kSanitized)) {
+  // Without the seams' bending stiffness the balloon-film rim scallops at this resolution, the fit chases
+  // the lobes and fins 1.2 cm long grow on the seam (measured: 7 fit iterations, stopped, max gap 1.21 cm).
+  const Outcome o = create(test::circle(10.0, 400), 0.28);
+  CHECK(o.model.mesh.num_vertices() > 18000);
+  CHECK(o.report.converged);
+  CHECK(o.report.iterations <= 6);
+  CHECK(o.report.error_max < 0.1);
+  check_pattern_invariants(o.model);
+}
+
 TEST_CASE("create honours the view it was drawn in") {
   const Polyline2 c = test::circle(4.0, 60, {2.0, 1.0});
   View side{90.0, 0.0};
@@ -216,7 +233,7 @@ TEST_CASE("the runner reports intermediate shapes and can be cancelled") {
   opt.cancel = &cancel;
   opt.on_shape = [&](const Model& w, const RunProgress& p) {
     ++shapes;
-    if (p.cycles > 300) cancel = true;
+    if (p.cycles > 30) cancel = true;  // the ADMM runner reports every 10 steps
   };
   CHECK_THROWS_AS(run_operation(m, op, opt), Cancelled);
   CHECK(shapes >= 3);

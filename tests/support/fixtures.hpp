@@ -33,9 +33,10 @@ inline Model pillow(double radius, double edge_length) {
   return m;
 }
 
-// Largest distance from the axis, full height and enclosed volume of a pillow made in the xy-plane.
+// Largest distance from the axis, full height and enclosed volume of a pillow made in the xy-plane, and
+// how far its seam is from a circle: (largest - smallest distance of a seam vertex from the axis) / mean.
 struct PillowShape {
-  double radius, thickness, volume;
+  double radius, thickness, volume, rim_spread;
 };
 inline PillowShape measure_pillow(const SimMesh& m) {
   double r = 0, zmin = 1e30, zmax = -1e30;
@@ -44,7 +45,20 @@ inline PillowShape measure_pillow(const SimMesh& m) {
     zmin = std::min(zmin, double(m.z[v]));
     zmax = std::max(zmax, double(m.z[v]));
   }
-  return {r, zmax - zmin, m.volume()};
+  double rim_min = 1e30, rim_max = 0, rim_sum = 0;
+  int rim_count = 0;
+  for (int e = 0; e < static_cast<int>(m.seam.size()); ++e) {
+    if (!m.seam[e]) continue;
+    for (int v : {m.edge_v0[e], m.edge_v1[e]}) {
+      const double rv = std::hypot(double(m.x[v]), double(m.y[v]));
+      rim_min = std::min(rim_min, rv);
+      rim_max = std::max(rim_max, rv);
+      rim_sum += rv;
+      ++rim_count;
+    }
+  }
+  const double spread = rim_count > 0 ? (rim_max - rim_min) / (rim_sum / rim_count) : 0.0;
+  return {r, zmax - zmin, m.volume(), spread};
 }
 
 inline std::string read_file(const std::filesystem::path& p) {
