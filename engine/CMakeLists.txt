@@ -4,6 +4,7 @@ add_library(plushie_engine
   core/sim_mesh.cpp
   core/pattern.cpp
   core/model.cpp
+  core/cholmod_threads.cpp
   geom/polyline.cpp
   geom/laplacian.cpp
   sim/pressure.cpp

@@ -1,6 +1,8 @@
 #include "engine/geom/laplacian.hpp"
 
-#include <Eigen/SparseCholesky>
+#include "engine/core/cholmod_threads.hpp"
+
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <stdexcept>
@@ -12,7 +14,9 @@ struct LaplacianRelaxer::Impl {
   std::vector<int32_t> free_index;   // vertex -> column among free vertices, -1 if fixed
   std::vector<int32_t> fixed_index;  // vertex -> column among fixed vertices, -1 if free
   Eigen::SparseMatrix<double> LtB;   // L_I^T L_B  (#free x #fixed)
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;  // factors L_I^T L_I
+  // Factors L_I^T L_I. CHOLMOD's supernodal Cholesky: at 100k vertices a patch's bi-Laplacian took 2.8 s
+  // with Eigen's SimplicialLDLT, a fifth of a 200k-vertex create.
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> solver;
 };
 
 LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32_t, 3>>& triangles,
@@ -50,6 +54,7 @@ LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32
   LI.setFromTriplets(ti.begin(), ti.end());
   LB.setFromTriplets(tb.begin(), tb.end());
   if (nf == 0) return;
+  keep_cholmod_on_calling_thread();
   Eigen::SparseMatrix<double> M = LI.transpose() * LI;
   impl_->LtB = LI.transpose() * LB;
   impl_->solver.compute(M);

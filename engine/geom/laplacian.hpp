@@ -11,7 +11,7 @@
 // held still). Smoothing the displacement keeps the mesher's triangle quality and spreads each outline
 // move smoothly over the patch, which is what equation 4 is for.
 //
-// The normal equations' matrix depends on the topology only, so it is factored once (Eigen's sparse LDLT)
+// The normal equations' matrix depends on the topology only, so it is factored once (CHOLMOD)
 // and every later relax() is two back-substitutions. Eigen's sparse headers stay in laplacian.cpp.
 #include <Eigen/Core>
 #include <array>

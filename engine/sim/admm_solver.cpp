@@ -13,13 +13,12 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <numbers>
 
+#include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/sim/tension_field.hpp"
@@ -220,21 +219,6 @@ struct AdmmSolver::Impl {
   }
 };
 
-namespace {
-
-// Debian's CHOLMOD is built with OpenMP and opens parallel regions of its own (clearing its flags, among
-// others). They would compete with TBB's workers for the same cores and, uninstrumented, make
-// ThreadSanitizer report races inside libgomp. Max active levels 0 makes every OpenMP region run on the
-// calling thread. Looked up at run time: libgomp is there only as CHOLMOD's dependency.
-void keep_openmp_serial() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    using SetLevels = void (*)(int);
-    if (auto* set = reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) set(0);
-  });
-}
-
-}  // namespace
 
 // The seams' bending energy kb/2 sum_v w_v |kappa_v|^2 over every vertex v with exactly two seam edges
 // (to a and b; ends and junctions of seams have none): kappa_v = ((x_a - x_v) / l_a + (x_b - x_v) / l_b) /
@@ -286,7 +270,7 @@ void AdmmSolver::Impl::add_seam_bending(const SimMesh& m, double kb, std::vector
 }
 
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {
-  keep_openmp_serial();
+  keep_cholmod_on_calling_thread();
 }
 AdmmSolver::~AdmmSolver() = default;
 
