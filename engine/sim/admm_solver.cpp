@@ -413,7 +413,8 @@ SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
     mesh.y[v] = static_cast<float>(s.x[3 * v + 1]);
     mesh.z[v] = static_cast<float>(s.x[3 * v + 2]);
   }
-  status_.max_stretch = max_principal_stretch(mesh, s.rest, s.x) - 1.0;
+  // A pass over every face: only for the result, not for the shapes a caller watches on the way.
+  if (status_.converged || status_.exhausted) status_.max_stretch = max_principal_stretch(mesh, s.rest, s.x) - 1.0;
   return status_;
 }
 

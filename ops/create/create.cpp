@@ -396,6 +396,26 @@ FitStatus CreateOperation::fit_step(Model& model) {
     moved = redistribute_closed(moved, rim_spacing_);
     for (size_t k = 0; k < nr; ++k) move[k] = moved[k] - outline0[k];
   }
+  // The uniform part of the move (growth about the outline's centroid, by least squares) scales the whole
+  // patch; only the rest is spread over the interior by the relaxation. A pillow's first step is mostly
+  // this growth (its silhouette is about 0.76 x its pattern), and the stuffed shape of a scaled pattern is
+  // the scaled shape, so the solver then restarts next to its new equilibrium.
+  std::vector<Eigen::Vector2d> base(uv0.size());
+  bool scaled = false;
+  {
+    Eigen::Vector2d centre(0, 0);
+    for (const auto& o : outline0) centre += o;
+    centre /= static_cast<double>(nr);
+    double num = 0.0, den = 0.0;
+    for (size_t k = 0; k < nr; ++k) {
+      num += move[k].dot(outline0[k] - centre);
+      den += (outline0[k] - centre).squaredNorm();
+    }
+    double grow = den > 0 ? std::clamp(1.0 + num / den, 0.5, 2.0) : 1.0;
+    if (std::abs(grow - 1.0) < 0.01) grow = 1.0;  // the last, local steps: spread over the patch as they are
+    for (size_t v = 0; v < uv0.size(); ++v) base[v] = centre + grow * (uv0[v] - centre);
+    scaled = grow != 1.0;
+  }
   std::vector<int32_t> rim_slot(front.num_vertices(), -1);
   for (size_t k = 0; k < nr; ++k) rim_slot[rim_[k]] = static_cast<int32_t>(k);
   const auto tris = front.triangles();
@@ -408,18 +428,18 @@ FitStatus CreateOperation::fit_step(Model& model) {
     std::vector<uint8_t> blame(nr, 0);
     for (int e : crossing_edges(outline))
       for (int d = -2; d <= 3; ++d) blame[(e + d + nr) % nr] = 1;  // the crossing edge and two on each side
-    std::vector<Eigen::Vector2d> uv = uv0;
+    std::vector<Eigen::Vector2d> uv = base;
     bool ok = std::find(blame.begin(), blame.end(), 1) == blame.end();
     if (ok) {
       for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
-      relaxer_->relax(uv0, uv);
+      relaxer_->relax(base, uv);
       for (const auto& t : tris) {
         // A triangle may not fold, nor shrink below min_area_ratio of its meshed area; one just above it
         // may still lose 1% per step (else a tiny move next to it blocks every step), so over the 20
         // iterations a triangle keeps at least about 0.82 x min_area_ratio: rest lengths never degenerate.
         const double a = triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]);
         const double floor = std::min(params_.min_area_ratio * tri_area0_[&t - tris.data()],
-                                      0.99 * triangle_area(uv0[t[0]], uv0[t[1]], uv0[t[2]]));
+                                      0.99 * triangle_area(base[t[0]], base[t[1]], base[t[2]]));
         if (a > 0 && a >= floor) continue;
         ok = false;
         const Eigen::Vector2d c = (uv0[t[0]] + uv0[t[1]] + uv0[t[2]]) / 3.0;
@@ -443,6 +463,13 @@ FitStatus CreateOperation::fit_step(Model& model) {
       if (held > 0)
         st.note = std::to_string(held) + " outline points moved less than asked, to keep the patch simple";
       return st;
+    }
+    if (scaled) {
+      // The move breaks the patch even with its uniform part: try again the plain way, relaxing it all.
+      scaled = false;
+      base = uv0;
+      --attempt;  // once: the plain way gets all its attempts
+      continue;
     }
     // First halve the moves near the trouble, then hold those points still; a fold far from the outline
     // (the relaxation spreads every move over the patch) finally halves all moves.
