@@ -272,6 +272,7 @@ void CreateOperation::construct(Model& model) {
   align_shift_.setZero();
   best_mean_ = INFINITY;
   since_best_ = 0;
+  last_uniform_demand_ = last_uniform_move_ = 0.0;
 }
 
 FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
@@ -411,10 +412,25 @@ FitStatus CreateOperation::fit_step(Model& model) {
       num += move[k].dot(outline0[k] - centre);
       den += (outline0[k] - centre).squaredNorm();
     }
-    double grow = den > 0 ? std::clamp(1.0 + num / den, 0.5, 2.0) : 1.0;
-    if (std::abs(grow - 1.0) < 0.01) grow = 1.0;  // the last, local steps: spread over the patch as they are
-    for (size_t v = 0; v < uv0.size(); ++v) base[v] = centre + grow * (uv0[v] - centre);
-    scaled = grow != 1.0;
+    const double asked = den > 0 ? std::clamp(1.0 + num / den, 0.5, 2.0) : 1.0;
+    // The silhouette follows the uniform part only in part (a pillow's by about 0.76): the first step shows
+    // how much (the growth it asked for, against what the second still asks), and the second asks that
+    // much more, at most 1 / 0.6 x, and not after an overshoot. Only once: later steps are dominated by
+    // local parts (ears, fins), where a gain measured on the whole outline overshoots.
+    const double rms = std::sqrt(den / static_cast<double>(nr));
+    const double demand = (asked - 1.0) * rms;  // mean radial move, cm
+    double grow = asked;
+    if (iteration_ == 2 && last_uniform_move_ != 0.0 && demand * last_uniform_move_ > 0.0) {
+      const double gain = (last_uniform_demand_ - demand) / last_uniform_move_;
+      grow = 1.0 + (asked - 1.0) / std::clamp(gain, 0.6, 1.0);
+    }
+    for (size_t k = 0; k < nr; ++k) move[k] += (grow - asked) * (outline0[k] - centre);
+    last_uniform_demand_ = demand;
+    last_uniform_move_ = (grow - 1.0) * rms;
+    // The last, local steps are spread over the patch as they are.
+    const double patch_growth = std::abs(grow - 1.0) < 0.01 ? 1.0 : grow;
+    for (size_t v = 0; v < uv0.size(); ++v) base[v] = centre + patch_growth * (uv0[v] - centre);
+    scaled = patch_growth != 1.0;
   }
   std::vector<int32_t> rim_slot(front.num_vertices(), -1);
   for (size_t k = 0; k < nr; ++k) rim_slot[rim_[k]] = static_cast<int32_t>(k);

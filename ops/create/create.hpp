@@ -63,6 +63,7 @@ class CreateOperation final : public Operation {
   int iteration_ = 0;
   double best_mean_ = INFINITY;
   int since_best_ = 0;
+  double last_uniform_demand_ = 0.0, last_uniform_move_ = 0.0;  // the last step's uniform growth, cm
   Eigen::Vector2d worst_point_{0, 0};
   Eigen::Matrix2d align_rot_ = Eigen::Matrix2d::Identity();  // view plane: p -> align_rot_ p + align_shift_
   Eigen::Vector2d align_shift_ = Eigen::Vector2d::Zero();  // view-plane position of the largest gap in the last fit
