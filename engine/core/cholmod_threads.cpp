@@ -2,7 +2,6 @@
 
 #include <dlfcn.h>
 
-#include <mutex>
 
 namespace plushie {
 
@@ -14,6 +13,11 @@ void keep_cholmod_on_calling_thread() {
     using SetLevels = void (*)(int);
     if (auto* set = reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) set(0);
   });
+}
+
+std::mutex& cholmod_mutex() {
+  static std::mutex m;
+  return m;
 }
 
 }  // namespace plushie

@@ -57,7 +57,10 @@ LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32
   keep_cholmod_on_calling_thread();
   Eigen::SparseMatrix<double> M = LI.transpose() * LI;
   impl_->LtB = LI.transpose() * LB;
-  impl_->solver.compute(M);
+  {
+    const std::lock_guard lock(cholmod_mutex());
+    impl_->solver.compute(M);
+  }
   if (impl_->solver.info() != Eigen::Success) throw std::runtime_error("LaplacianRelaxer: factorization failed");
 }
 
@@ -73,7 +76,11 @@ void LaplacianRelaxer::relax(const std::vector<Eigen::Vector2d>& before, std::ve
   for (int32_t v = 0; v < m.n; ++v)
     if (m.fixed_index[v] >= 0) fixed_pos.row(m.fixed_index[v]) = (uv[v] - before[v]).transpose();
   const Eigen::MatrixX2d rhs = -(m.LtB * fixed_pos);
-  const Eigen::MatrixX2d sol = m.solver.solve(rhs);
+  Eigen::MatrixX2d sol;
+  {
+    const std::lock_guard lock(cholmod_mutex());
+    sol = m.solver.solve(rhs);
+  }
   for (int32_t v = 0; v < m.n; ++v)
     if (m.free_index[v] >= 0) uv[v] = before[v] + sol.row(m.free_index[v]).transpose();
 }

@@ -213,7 +213,10 @@ struct AdmmSolver::Impl {
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
-    sol3 = chol.solve(rhs3);
+    {
+      const std::lock_guard lock(cholmod_mutex());
+      sol3 = chol.solve(rhs3);
+    }
     for (size_t i = 0; i < free_vertices.size(); ++i)
       for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol3(static_cast<Eigen::Index>(i), d);
   }
@@ -343,6 +346,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   const std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
   const std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
   if (n > 0) {
+    const std::lock_guard lock(cholmod_mutex());
     if (outer != s.analyzed_outer || inner != s.analyzed_inner) {
       s.chol.analyzePattern(K);
       s.analyzed_outer = outer;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "engine/sim/admm_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
@@ -103,6 +104,29 @@ TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
   CHECK(a.x == b.x);
   CHECK(a.y == b.y);
   CHECK(a.z == b.z);
+}
+
+TEST_CASE("two ADMM solvers on two threads at once give the shapes they give one after the other") {
+  // CHOLMOD's serial BLAS is not safe for concurrent calls (cholmod_mutex): unguarded, concurrent
+  // factorizations corrupted each other ("matrix not positive definite").
+  auto solve = [](double radius) {
+    Model m = test::pillow(radius, 0.2);
+    AdmmSolver s;
+    s.reset(m.mesh);
+    s.run(m.mesh, 12);
+    s.reset(m.mesh, true);  // a second numeric factorization, as a fit step does
+    s.run(m.mesh, 12);
+    return m.mesh;
+  };
+  const SimMesh a = solve(3.0), b = solve(3.5);
+  SimMesh ca, cb;
+  std::thread ta([&] { ca = solve(3.0); }), tb([&] { cb = solve(3.5); });
+  ta.join();
+  tb.join();
+  CHECK(ca.x == a.x);
+  CHECK(ca.z == a.z);
+  CHECK(cb.x == b.x);
+  CHECK(cb.z == b.z);
 }
 
 TEST_CASE("ADMM's stopping rule does not stop on a shape that is still creeping") {
