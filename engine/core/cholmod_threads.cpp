@@ -2,22 +2,27 @@
 
 #include <dlfcn.h>
 
-
 namespace plushie {
 
-void keep_cholmod_on_calling_thread() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    // Looked up at run time: libgomp is there only as CHOLMOD's dependency. Max active levels 0 makes
-    // every OpenMP region serial.
-    using SetLevels = void (*)(int);
-    if (auto* set = reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) set(0);
-  });
-}
+namespace {
 
 std::mutex& cholmod_mutex() {
   static std::mutex m;
   return m;
 }
+
+void keep_openmp_serial_on_this_thread() {
+  thread_local bool done = false;
+  if (done) return;
+  done = true;
+  // Looked up at run time: libgomp is there only as CHOLMOD's dependency.
+  using SetLevels = void (*)(int);
+  static const auto set = reinterpret_cast<SetLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  if (set) set(0);
+}
+
+}  // namespace
+
+CholmodGuard::CholmodGuard() : lock_(cholmod_mutex()) { keep_openmp_serial_on_this_thread(); }
 
 }  // namespace plushie

@@ -54,11 +54,10 @@ LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32
   LI.setFromTriplets(ti.begin(), ti.end());
   LB.setFromTriplets(tb.begin(), tb.end());
   if (nf == 0) return;
-  keep_cholmod_on_calling_thread();
   Eigen::SparseMatrix<double> M = LI.transpose() * LI;
   impl_->LtB = LI.transpose() * LB;
   {
-    const std::lock_guard lock(cholmod_mutex());
+    const CholmodGuard guard;
     impl_->solver.compute(M);
   }
   if (impl_->solver.info() != Eigen::Success) throw std::runtime_error("LaplacianRelaxer: factorization failed");
@@ -78,7 +77,7 @@ void LaplacianRelaxer::relax(const std::vector<Eigen::Vector2d>& before, std::ve
   const Eigen::MatrixX2d rhs = -(m.LtB * fixed_pos);
   Eigen::MatrixX2d sol;
   {
-    const std::lock_guard lock(cholmod_mutex());
+    const CholmodGuard guard;
     sol = m.solver.solve(rhs);
   }
   for (int32_t v = 0; v < m.n; ++v)

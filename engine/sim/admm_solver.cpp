@@ -214,7 +214,7 @@ struct AdmmSolver::Impl {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
     {
-      const std::lock_guard lock(cholmod_mutex());
+      const CholmodGuard guard;
       sol3 = chol.solve(rhs3);
     }
     for (size_t i = 0; i < free_vertices.size(); ++i)
@@ -272,9 +272,7 @@ void AdmmSolver::Impl::add_seam_bending(const SimMesh& m, double kb, std::vector
   }
 }
 
-AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {
-  keep_cholmod_on_calling_thread();
-}
+AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
 AdmmSolver::~AdmmSolver() = default;
 
 void AdmmSolver::reset(SimMesh& mesh, bool warm) {
@@ -346,7 +344,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   const std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
   const std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
   if (n > 0) {
-    const std::lock_guard lock(cholmod_mutex());
+    const CholmodGuard guard;
     if (outer != s.analyzed_outer || inner != s.analyzed_inner) {
       s.chol.analyzePattern(K);
       s.analyzed_outer = outer;

@@ -107,7 +107,7 @@ TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
 }
 
 TEST_CASE("two ADMM solvers on two threads at once give the shapes they give one after the other") {
-  // CHOLMOD's serial BLAS is not safe for concurrent calls (cholmod_mutex): unguarded, concurrent
+  // CHOLMOD's serial BLAS is not safe for concurrent calls (CholmodGuard): unguarded, concurrent
   // factorizations corrupted each other ("matrix not positive definite").
   auto solve = [](double radius) {
     Model m = test::pillow(radius, 0.2);
