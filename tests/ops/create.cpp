@@ -152,6 +152,17 @@ TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no 
   check_pattern_invariants(o.model);
 }
 
+TEST_CASE("create's fit steps scale the whole patch by their uniform part: a disc fits in three steps") {
+  // A pillow's silhouette is about 0.76 x its pattern: moving the outline by the gap alone closes about
+  // three quarters of it per step (4 steps to converge); the second step asks for the growth the first one
+  // showed missing, and the third finds the disc within tolerance.
+  const Outcome o = create(test::circle(10.0, 400), 0.7);
+  CHECK(o.report.converged);
+  CHECK(o.report.iterations <= 3);
+  CHECK(o.report.error_mean < 0.003 * 28.3);
+  check_pattern_invariants(o.model);
+}
+
 TEST_CASE("create honours the view it was drawn in") {
   const Polyline2 c = test::circle(4.0, 60, {2.0, 1.0});
   View side{90.0, 0.0};
