@@ -33,12 +33,6 @@ Eigen::Vector2d outward_normal(const std::vector<Eigen::Vector2d>& loop, size_t 
 
 Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
 
-double area_of(const std::vector<Eigen::Vector2d>& uv, const std::vector<std::array<int32_t, 3>>& tris) {
-  double a = 0.0;
-  for (const auto& t : tris) a += triangle_area(uv[t[0]], uv[t[1]], uv[t[2]]);
-  return a;
-}
-
 void scale_about_centroid(SimMesh& m, double s) {
   double c[3] = {0, 0, 0};
   const int32_t n = m.num_vertices();
@@ -469,9 +463,10 @@ FitStatus CreateOperation::fit_step(Model& model) {
       // The stuffed shape of a pattern scaled by s is the old shape scaled by s (with the same stress per
       // unit of rho): start the solver from the shape scaled by the pattern's growth, so the first large
       // steps do not re-inflate the cloth from its old size.
-      const double growth = std::sqrt(std::abs(area_of(uv, tris) / area_of(uv0, tris)));
-      if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);
+      const double area_before = front.area();
       front.set_all_uv(uv);
+      const double growth = std::sqrt(std::abs(front.area() / area_before));
+      if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);
       for (int32_t i = 0; i < back.num_vertices(); ++i) back.set_uv(i, mirrored(uv[i]));
       model.update_rest_lengths();
       size_t held = 0;
