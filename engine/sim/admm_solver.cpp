@@ -97,7 +97,7 @@ struct AdmmSolver::Impl {
   // 0.78 s instead of 2.1 s and the three-column solve about half the time (docs/performance.md).
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol;
   Eigen::MatrixXd rhs3, sol3;  // free rows x 3 coordinates
-  double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0;
+  double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0, alpha = 1.0;
   double load2 = 0.0;  // sum over vertices of (p a_v)^2
   double force_residual = 0.0;
 
@@ -126,12 +126,13 @@ struct AdmmSolver::Impl {
             if (update_multipliers) {
               double f0[3], f1[3], w0[3], w1[3], z0[3], z1[3];
               deformation(m, f, f0, f1);
+              // Over-relaxed: the projection sees alpha F(x) + (1 - alpha) z_old instead of F(x).
+              double p2 = 0.0;
               for (int d = 0; d < 3; ++d) {
-                w0[d] = f0[d] + uf[d];
-                w1[d] = f1[d] + uf[3 + d];
+                w0[d] = alpha * f0[d] + (1.0 - alpha) * zf[d] + uf[d];
+                w1[d] = alpha * f1[d] + (1.0 - alpha) * zf[3 + d] + uf[3 + d];
               }
               clamp_stretch(w0, w1, smax, z0, z1);
-              double p2 = 0.0;
               for (int d = 0; d < 3; ++d) {
                 uf[d] = w0[d] - z0[d];
                 uf[3 + d] = w1[d] - z1[d];
@@ -298,6 +299,9 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   const double size = std::sqrt(total_area / (2.0 * std::numbers::pi));
   s.pressure = 1.0;
   s.smax = 1.0 + params_.stretch_tolerance;
+  // Over-relaxation speeds the long way from a flat pattern; from a nearby equilibrium it overshoots
+  // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
+  s.alpha = warm ? 1.0 : params_.over_relaxation;
   s.rho = params_.rho_scale * s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);

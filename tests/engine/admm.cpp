@@ -165,6 +165,23 @@ TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equil
   CHECK(m.mesh.volume() > v0 * 1.02);  // about 1.01^3 larger
 }
 
+TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pattern in fewer iterations") {
+  Model plain = test::pillow(10.0, 0.88), relaxed = plain;
+  AdmmParams one;
+  one.over_relaxation = 1.0;
+  AdmmSolver a(one), b;  // b: the default, 1.5
+  a.reset(plain.mesh);
+  b.reset(relaxed.mesh);
+  const SimStatus sa = a.run(plain.mesh, 100000), sb = b.run(relaxed.mesh, 100000);
+  REQUIRE(sa.converged);
+  REQUIRE(sb.converged);
+  MESSAGE("iterations: " << sa.cycles << " plain, " << sb.cycles << " over-relaxed");
+  CHECK(sb.cycles * 5 < sa.cycles * 4);  // measured 96 and 68
+  const Shape p = measure(plain.mesh), r = measure(relaxed.mesh);
+  CHECK(r.radius == doctest::Approx(p.radius).epsilon(0.003));
+  CHECK(r.thickness == doctest::Approx(p.thickness).epsilon(0.005));
+}
+
 TEST_CASE("ADMM holds pinned vertices where they are") {
   Model m = test::pillow(3.0, 0.4);
   m.mesh.pinned[0] = 1;
