@@ -13,6 +13,7 @@ add_library(plushie_engine
   sim/tension_field.cpp
   sim/energy_solver.cpp
   sim/admm_solver.cpp
+  sim/supernodal_solve.cpp
   op/registry.cpp
   op/params.cpp
   op/runner.cpp

@@ -10,6 +10,7 @@ add_executable(plushie_tests
   engine/kernels.cpp
   engine/energy.cpp
   engine/admm.cpp
+  engine/supernodal.cpp
   engine/transactions.cpp
   engine/pattern.cpp
   engine/design.cpp
@@ -18,7 +19,7 @@ add_executable(plushie_tests
   cli/cli.cpp
   designer/designer.cpp
 )
-target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_mesher doctest::doctest)
+target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_mesher plushie_cholmod doctest::doctest)
 target_compile_definitions(plushie_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 doctest_discover_tests(plushie_tests)

@@ -2,13 +2,15 @@
 //
 // Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset; seam, ve_offset/
 //         ve_edge and the edges' rest lengths for the seams' bending stiffness (at reset)
-// Writes: per face its own slots of z, u (6 values each) and out (18: each corner's right-hand side and
-//         force imbalance); per free vertex its own row of rhs3; x/y/z of the mesh after run()
+// Writes: per face its own slots of z, u (6 values each), rhs_out and force_out (9 each: each corner's
+//         share of the right-hand side and of the force imbalance); per free vertex its own row of rhs3;
+//         x/y/z of the mesh after run()
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
-// par::deterministic_reduce over a fixed split; the sparse factorization and the back-substitution
-// (CHOLMOD with a serial BLAS, called from one thread) are serial code that sees the same numbers.
+// par::deterministic_reduce over a fixed split; the sparse factorization (CHOLMOD with a serial BLAS,
+// called from one thread) is serial code that sees the same numbers, and the substitutions
+// (supernodal_solve.cpp) split the work by the factor's structure only.
 #include "engine/sim/admm_solver.hpp"
 
 #include <Eigen/CholmodSupport>
@@ -21,6 +23,7 @@
 #include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
+#include "engine/sim/supernodal_solve.hpp"
 #include "engine/sim/tension_field.hpp"
 #include "engine/sim/workspace.hpp"
 
@@ -79,11 +82,11 @@ struct AdmmSolver::Impl {
   TriangleRest rest;
   std::vector<double> b;       // per face 6: dF/dx_c column j, index 2c + j
   std::vector<double> z, u;    // per face 6: column 0 xyz, column 1 xyz
-  // per face 18, per corner k at 6k: the face's share of the next right-hand side (xyz), then of the
-  // force imbalance (xyz; written only on iterations that check convergence). One array, so that the
-  // gather reads one cache line per face visit.
-  std::vector<double> out;
-  std::vector<int32_t> slot;   // per vf_face entry j of vertex v: the offset 18 f + 6 k of v's corner
+  // per face 9, per corner k at 3k: the face's share of the next right-hand side (xyz), and in the other
+  // array of the force imbalance (written only on iterations that check convergence). Two arrays, so
+  // that the other iterations write and read only the first.
+  std::vector<double> rhs_out, force_out;
+  std::vector<int32_t> slot;   // per vf_face entry j of vertex v: the offset 9 f + 3 k of v's corner
   std::vector<double> x;       // #V x 3
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
   std::vector<int32_t> free_vertices;
@@ -94,8 +97,15 @@ struct AdmmSolver::Impl {
   std::vector<int32_t> bend_offset, bend_vertex;
   std::vector<double> bend_coef;
   // CHOLMOD's supernodal Cholesky: against Eigen's SimplicialLDLT at 200k vertices the factorization takes
-  // 0.78 s instead of 2.1 s and the three-column solve about half the time (docs/performance.md).
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol;
+  // 0.78 s instead of 2.1 s (docs/performance.md).
+  struct Cholesky : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
+    const cholmod_factor* factor() const { return m_cholmodFactor; }
+  };
+  Cholesky chol;
+  // The substitutions on every core instead of CHOLMOD's one-thread solve (supernodal_solve.hpp): 37 ms
+  // instead of 55 per iteration at 200k vertices on 2 threads. CHOLMOD's solve only if its factor is not
+  // in the form that reads.
+  SupernodalSolve substitution;
   Eigen::MatrixXd rhs3, sol3;  // free rows x 3 coordinates
   double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0, alpha = 1.0;
   double load2 = 0.0;  // sum over vertices of (p a_v)^2
@@ -151,7 +161,8 @@ struct AdmmSolver::Impl {
                 {x2[1] * x0[2] - x2[2] * x0[1], x2[2] * x0[0] - x2[0] * x0[2], x2[0] * x0[1] - x2[1] * x0[0]},
                 {x0[1] * x1[2] - x0[2] * x1[1], x0[2] * x1[0] - x0[0] * x1[2], x0[0] * x1[1] - x0[1] * x1[0]}};
             const double* bf = &b[6 * static_cast<size_t>(f)];
-            double* of = &out[18 * static_cast<size_t>(f)];
+            double* of = &rhs_out[9 * static_cast<size_t>(f)];
+            double* ff = &force_out[9 * static_cast<size_t>(f)];
             const double rA = rho * A, p6 = pressure / 6.0;
             for (int k = 0; k < 3; ++k) {
               const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
@@ -159,8 +170,8 @@ struct AdmmSolver::Impl {
                 const double pv = p6 * c[k][d];
                 const double du = bj0 * uf[d] + bj1 * uf[3 + d];
                 const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
-                of[6 * k + d] = pv + rA * (dz - du);
-                if (with_force) of[6 * k + 3 + d] = pv - rA * du;
+                of[3 * k + d] = pv + rA * (dz - du);
+                if (with_force) ff[3 * k + d] = pv - rA * du;
               }
             }
           }
@@ -183,14 +194,15 @@ struct AdmmSolver::Impl {
             if (row[v] < 0) continue;
             double g[3] = {0, 0, 0}, fo[3] = {0, 0, 0};
             for (int32_t j = m.vf_offset[v]; j < m.vf_offset[v + 1]; ++j) {
-              const double* o = &out[static_cast<size_t>(slot[j])];
+              const double* o = &rhs_out[static_cast<size_t>(slot[j])];
               g[0] += o[0];
               g[1] += o[1];
               g[2] += o[2];
               if (with_force) {
-                fo[0] += o[3];
-                fo[1] += o[4];
-                fo[2] += o[5];
+                const double* q = &force_out[static_cast<size_t>(slot[j])];
+                fo[0] += q[0];
+                fo[1] += q[1];
+                fo[2] += q[2];
               }
             }
             if (with_force)
@@ -214,7 +226,10 @@ struct AdmmSolver::Impl {
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
-    {
+    if (substitution.ready()) {
+      sol3.resize(rhs3.rows(), 3);
+      substitution.solve(chol.factor(), rhs3.data(), sol3.data());
+    } else {
       const CholmodGuard guard;
       sol3 = chol.solve(rhs3);
     }
@@ -349,7 +364,8 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   const std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
   if (n > 0) {
     const CholmodGuard guard;
-    if (outer != s.analyzed_outer || inner != s.analyzed_inner) {
+    const bool analyzed = outer != s.analyzed_outer || inner != s.analyzed_inner;
+    if (analyzed) {
       s.chol.analyzePattern(K);
       s.analyzed_outer = outer;
       s.analyzed_inner = inner;
@@ -357,6 +373,9 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.chol.factorize(K);
     if (s.chol.info() != Eigen::Success)
       throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
+    // The numeric factorization keeps the supernodal structure; read it once per analysis (the
+    // numeric values exist only after the first factorization).
+    if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
   }
   s.rhs3.resize(n, 3);
 
@@ -366,13 +385,14 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.x[3 * v + 1] = mesh.y[v];
     s.x[3 * v + 2] = mesh.z[v];
   }
-  s.out.assign(18 * static_cast<size_t>(s.nf), 0.0);
+  s.rhs_out.assign(9 * static_cast<size_t>(s.nf), 0.0);
+  s.force_out.assign(9 * static_cast<size_t>(s.nf), 0.0);
   s.slot.resize(mesh.vf_face.size());
   for (int32_t v = 0; v < s.nv; ++v)
     for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
       const int32_t f = mesh.vf_face[j];
       const int k = mesh.tri[f][0] == v ? 0 : (mesh.tri[f][1] == v ? 1 : 2);
-      s.slot[j] = 18 * f + 6 * k;
+      s.slot[j] = 9 * f + 3 * k;
     }
   if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
     // Cold start: z = F(x) projected, no stress yet.

@@ -1,0 +1,43 @@
+#pragma once
+// Forward and back substitution with a CHOLMOD supernodal LL^T factor, for the three coordinates as
+// right-hand sides at once, with independent subtrees of the supernodal elimination tree in parallel
+// (supernodal_solve.cpp). CHOLMOD's own solve runs on one thread through small BLAS calls; this one reads
+// the same factor with plain loops and uses every core for the subtrees.
+#include <cstdint>
+#include <vector>
+
+struct cholmod_factor_struct;
+
+namespace plushie {
+
+class SupernodalSolve {
+ public:
+  // Reads the factor's structure (supernodes, their tree, the split into subtrees); call again after every
+  // symbolic analysis. False when the factor is not a postordered supernodal LL^T factor, in which case
+  // solve() must not be used.
+  bool analyze(const cholmod_factor_struct* factor);
+  bool ready() const { return ready_; }
+  // x = A^-1 b with A = P^T L L^T P, using the factor's current numeric values; b and x are n x 3, column
+  // major with leading dimension n (Eigen's MatrixXd). x may not alias b.
+  void solve(const cholmod_factor_struct* factor, const double* b, double* x);
+
+  int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }
+  double top_fraction() const { return top_fraction_; }  // share of the factor's entries outside the subtrees
+  int32_t wide_top() const { return wide_top_; }          // top supernodes large enough to split across threads
+
+ private:
+  bool ready_ = false;
+  int32_t n_ = 0;
+  std::vector<int32_t> task_first_, task_last_;  // supernode ranges, one per subtree, ascending
+  std::vector<int32_t> task_col_end_;            // first column after the subtree's columns
+  std::vector<int32_t> top_;                     // supernodes outside every subtree, ascending
+  std::vector<int32_t> top_index_;               // per column: its slot among the top supernodes' columns, or -1
+  int32_t top_columns_ = 0;
+  int32_t wide_top_ = 0;
+  double top_fraction_ = 0.0;
+  std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
+  std::vector<double> below_;                    // backward: a wide supernode's sums over its lower rows
+  std::vector<double> buffer_;                   // per subtree: its updates of the top columns (top_columns_ x 3)
+};
+
+}  // namespace plushie

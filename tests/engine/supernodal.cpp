@@ -1,0 +1,68 @@
+// The three-column supernodal substitution (engine/sim/supernodal_solve.hpp) against CHOLMOD's own solve,
+// and its independence of the thread count.
+#include <doctest/doctest.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "engine/sim/supernodal_solve.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+namespace {
+
+struct Cholesky : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> {
+  const cholmod_factor* factor() const { return m_cholmodFactor; }
+};
+
+// The graph Laplacian of a pillow's mesh with edge weights from its rest lengths, plus a small mass term:
+// the shape of the ADMM system matrix.
+Eigen::SparseMatrix<double> pillow_matrix(const SimMesh& m) {
+  std::vector<Eigen::Triplet<double>> t;
+  for (int32_t e = 0; e < m.num_edges(); ++e) {
+    const double w = 1.0 / (m.rest[e] * m.rest[e]);
+    t.emplace_back(m.edge_v0[e], m.edge_v1[e], -w);
+    t.emplace_back(m.edge_v1[e], m.edge_v0[e], -w);
+    t.emplace_back(m.edge_v0[e], m.edge_v0[e], w);
+    t.emplace_back(m.edge_v1[e], m.edge_v1[e], w);
+  }
+  for (int32_t v = 0; v < m.num_vertices(); ++v) t.emplace_back(v, v, 1e-3);
+  Eigen::SparseMatrix<double> K(m.num_vertices(), m.num_vertices());
+  K.setFromTriplets(t.begin(), t.end());
+  K.makeCompressed();
+  return K;
+}
+
+}  // namespace
+
+TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same for 1 and 2 threads") {
+  // A few supernodes (all "top"); thousands in subtrees; then top supernodes split across threads too.
+  for (const double edge : {2.5, 0.5, 0.2}) {
+    CAPTURE(edge);
+    const Model m = test::pillow(10.0, edge);
+    const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
+    Cholesky chol;
+    chol.compute(K);
+    REQUIRE(chol.info() == Eigen::Success);
+    SupernodalSolve sub;
+    REQUIRE(sub.analyze(chol.factor()));
+    if (edge < 1.0) CHECK(sub.subtrees() >= 8);
+    if (edge < 0.3) CHECK(sub.wide_top() >= 1);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    Eigen::MatrixXd b(K.rows(), 3);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = uni(rng);
+    const Eigen::MatrixXd reference = chol.solve(b);
+    Eigen::MatrixXd x1(K.rows(), 3), x2(K.rows(), 3);
+    tbb::task_arena(1).execute([&] { sub.solve(chol.factor(), b.data(), x1.data()); });
+    tbb::task_arena(2).execute([&] { sub.solve(chol.factor(), b.data(), x2.data()); });
+    CHECK((x1 - reference).norm() < 1e-10 * reference.norm());
+    CHECK((K * x1 - b).norm() < 1e-9 * b.norm());
+    CHECK(x1 == x2);
+  }
+}
