@@ -223,6 +223,26 @@ struct AdmmSolver::Impl {
   // Adds the seams' bending stiffness (kb) to the system matrix's triplets and fills bend_*.
   void add_seam_bending(const SimMesh& m, double kb, std::vector<Eigen::Triplet<double>>& trip);
 
+  // The system matrix K = rho sum_t A_t D_t^T D_t + rho mu M + Kb over the free rows, and the couplings
+  // to pinned vertices. assemble() builds it from triplets and records where each value went;
+  // assemble_in_place() sums new values into those places (false, with nothing changed in K, if the
+  // seams' bending no longer has the same entries).
+  Eigen::SparseMatrix<double> K;
+  std::vector<int32_t> face_dest, diag_dest, bend_dest;  // per triplet in assembly order: its slot in K
+  std::vector<std::array<int32_t, 3>> assembled_tri;
+  std::vector<uint8_t> assembled_pinned;
+  double face_value(int32_t f, int i, int j) const {
+    const double* bf = &b[6 * static_cast<size_t>(f)];
+    return rho * rest.area[f] * (bf[2 * i] * bf[2 * j] + bf[2 * i + 1] * bf[2 * j + 1]);
+  }
+  void add_coupling(double val, int32_t r, int32_t vertex) {
+    coupling_val.push_back(val);
+    coupling_row.push_back(r);
+    coupling_vertex.push_back(vertex);
+  }
+  void assemble(const SimMesh& m, double kb);
+  bool assemble_in_place(const SimMesh& m, double kb);
+
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
@@ -238,6 +258,82 @@ struct AdmmSolver::Impl {
   }
 };
 
+
+void AdmmSolver::Impl::assemble(const SimMesh& m, double kb) {
+  const int32_t n = static_cast<int32_t>(free_vertices.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(9 * static_cast<size_t>(nf) + n);
+  coupling_val.clear();
+  coupling_row.clear();
+  coupling_vertex.clear();
+  for (int32_t f = 0; f < nf; ++f) {
+    const auto& t = m.tri[f];
+    for (int i = 0; i < 3; ++i) {
+      if (row[t[i]] < 0) continue;
+      for (int j = 0; j < 3; ++j) {
+        const double val = face_value(f, i, j);
+        if (row[t[j]] >= 0) trip.emplace_back(row[t[i]], row[t[j]], val);
+        else add_coupling(val, row[t[i]], t[j]);
+      }
+    }
+  }
+  const size_t face_triplets = trip.size();
+  for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, rho * mu * rest.vertex_area[free_vertices[i]]);
+  add_seam_bending(m, kb, trip);
+  K.resize(n, n);
+  K.setFromTriplets(trip.begin(), trip.end());
+  K.makeCompressed();
+  // Where each triplet went (column-major: the row among the column's sorted row indices).
+  auto slot_of = [&](const Eigen::Triplet<double>& e) {
+    const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[e.col()];
+    const int* end = K.innerIndexPtr() + K.outerIndexPtr()[e.col() + 1];
+    return static_cast<int32_t>(std::lower_bound(begin, end, e.row()) - K.innerIndexPtr());
+  };
+  face_dest.resize(face_triplets);
+  diag_dest.resize(n);
+  bend_dest.resize(trip.size() - face_triplets - n);
+  for (size_t k = 0; k < face_triplets; ++k) face_dest[k] = slot_of(trip[k]);
+  for (int32_t i = 0; i < n; ++i) diag_dest[i] = slot_of(trip[face_triplets + i]);
+  for (size_t k = 0; k < bend_dest.size(); ++k) bend_dest[k] = slot_of(trip[face_triplets + n + k]);
+  assembled_tri = m.tri;
+  assembled_pinned = m.pinned;
+}
+
+bool AdmmSolver::Impl::assemble_in_place(const SimMesh& m, double kb) {
+  const int32_t n = static_cast<int32_t>(free_vertices.size());
+  std::vector<Eigen::Triplet<double>> bend;
+  const size_t couplings_before = coupling_val.size();
+  coupling_val.clear();
+  coupling_row.clear();
+  coupling_vertex.clear();
+  add_seam_bending(m, kb, bend);
+  if (bend.size() != bend_dest.size()) return false;
+  // add_seam_bending put its couplings first; the faces' come first in assemble(): keep that order.
+  std::vector<double> bend_cval = std::move(coupling_val);
+  std::vector<int32_t> bend_crow = std::move(coupling_row), bend_cvertex = std::move(coupling_vertex);
+  coupling_val.clear();
+  coupling_row.clear();
+  coupling_vertex.clear();
+  coupling_val.reserve(couplings_before);
+  double* val = K.valuePtr();
+  std::fill(val, val + K.nonZeros(), 0.0);
+  size_t k = 0;
+  for (int32_t f = 0; f < nf; ++f) {
+    const auto& t = m.tri[f];
+    for (int i = 0; i < 3; ++i) {
+      if (row[t[i]] < 0) continue;
+      for (int j = 0; j < 3; ++j) {
+        const double v = face_value(f, i, j);
+        if (row[t[j]] >= 0) val[face_dest[k++]] += v;
+        else add_coupling(v, row[t[i]], t[j]);
+      }
+    }
+  }
+  for (int32_t i = 0; i < n; ++i) val[diag_dest[i]] += rho * mu * rest.vertex_area[free_vertices[i]];
+  for (size_t e = 0; e < bend.size(); ++e) val[bend_dest[e]] += bend[e].value();
+  for (size_t e = 0; e < bend_cval.size(); ++e) add_coupling(bend_cval[e], bend_crow[e], bend_cvertex[e]);
+  return true;
+}
 
 // The seams' bending energy kb/2 sum_v w_v |kappa_v|^2 over every vertex v with exactly two seam edges
 // (to a and b; ends and junctions of seams have none): kappa_v = ((x_a - x_v) / l_a + (x_b - x_v) / l_b) /
@@ -331,44 +427,28 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       s.free_vertices.push_back(v);
     }
   const int32_t n = static_cast<int32_t>(s.free_vertices.size());
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(9 * static_cast<size_t>(s.nf) + n);
-  s.coupling_val.clear();
-  s.coupling_row.clear();
-  s.coupling_vertex.clear();
-  for (int32_t f = 0; f < s.nf; ++f) {
-    const auto& t = mesh.tri[f];
-    const double* bf = &s.b[6 * static_cast<size_t>(f)];
-    for (int i = 0; i < 3; ++i) {
-      if (s.row[t[i]] < 0) continue;
-      for (int j = 0; j < 3; ++j) {
-        const double val = s.rho * s.rest.area[f] * (bf[2 * i] * bf[2 * j] + bf[2 * i + 1] * bf[2 * j + 1]);
-        if (s.row[t[j]] >= 0) {
-          trip.emplace_back(s.row[t[i]], s.row[t[j]], val);
-        } else {
-          s.coupling_val.push_back(val);
-          s.coupling_row.push_back(s.row[t[i]]);
-          s.coupling_vertex.push_back(t[j]);
-        }
-      }
-    }
-  }
-  for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, s.rho * s.mu * s.rest.vertex_area[s.free_vertices[i]]);
-  s.add_seam_bending(mesh, params_.seam_bending * s.pressure * std::pow(size, 4), trip);
-  Eigen::SparseMatrix<double> K(n, n);
-  K.setFromTriplets(trip.begin(), trip.end());
-  K.makeCompressed();
-  // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology or the pins;
-  // a fit step that changes rest lengths needs only the numeric factorization.
-  const std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
-  const std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+  // The system matrix. After a fit step (same triangles, same pins) only its values change: they are
+  // summed in place through the positions found when it was built (a tenth of the time of rebuilding it
+  // from triplets at 200k vertices).
+  const double kb = params_.seam_bending * s.pressure * std::pow(size, 4);
+  const bool in_place = s.K.rows() == n && !s.face_dest.empty() && s.assembled_tri == mesh.tri &&
+                        s.assembled_pinned == mesh.pinned && s.assemble_in_place(mesh, kb);
+  if (!in_place) s.assemble(mesh, kb);
+  const Eigen::SparseMatrix<double>& K = s.K;
   if (n > 0) {
     const CholmodGuard guard;
-    const bool analyzed = outer != s.analyzed_outer || inner != s.analyzed_inner;
-    if (analyzed) {
-      s.chol.analyzePattern(K);
-      s.analyzed_outer = outer;
-      s.analyzed_inner = inner;
+    // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology or the
+    // pins; a fit step that changes rest lengths needs only the numeric factorization.
+    bool analyzed = false;
+    if (!in_place) {
+      std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
+      std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+      analyzed = outer != s.analyzed_outer || inner != s.analyzed_inner;
+      if (analyzed) {
+        s.chol.analyzePattern(K);
+        s.analyzed_outer = std::move(outer);
+        s.analyzed_inner = std::move(inner);
+      }
     }
     s.chol.factorize(K);
     if (s.chol.info() != Eigen::Success)

@@ -163,6 +163,13 @@ TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equil
   REQUIRE(warm.converged);
   CHECK(warm.cycles * 3 < cold.cycles);
   CHECK(m.mesh.volume() > v0 * 1.02);  // about 1.01^3 larger
+  // The warm reset sums the new system matrix in place: the same equilibrium as a fresh solver's.
+  Model fresh = test::pillow(5.0, 0.3);
+  for (auto& r : fresh.mesh.rest) r *= 1.01f;
+  AdmmSolver again;
+  again.reset(fresh.mesh);
+  REQUIRE(again.run(fresh.mesh, 100000).converged);
+  CHECK(m.mesh.volume() == doctest::Approx(fresh.mesh.volume()).epsilon(0.005));
 }
 
 TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pattern in fewer iterations") {
