@@ -68,7 +68,9 @@ int stuffed_table(int max_vertices, const char* only) {
       if (only && std::strcmp(only, kinds[kind])) continue;
       Model m;
       m.edge_length = sc.edge_length;
-      ops::CreateOperation op(circle(10.0, 400), View{});
+      ops::CreateParams as_cut;  // two discs of cut radius 10 cm
+      as_cut.inflated_size = 1.0;
+      ops::CreateOperation op(circle(10.0, 400), View{}, as_cut);
       op.construct(m);
       // The baselines take minutes at 20k and hours at 200k; ADMM runs every scene.
       if (kind != 2 && m.mesh.num_vertices() > max_vertices) continue;

@@ -182,6 +182,14 @@ void CreateOperation::construct(Model& model) {
     model.edge_length = h;
   }
 
+  // The pattern is cut larger than the silhouette: a sewn flat pattern inflates to a smaller outline (two
+  // discs to 0.763 of their radius, the Mylar balloon), so the first stuffed shape lands near the stroke
+  // and the fit corrects only how this outline's shrink differs from a disc's.
+  if (params_.inflated_size > 0 && params_.inflated_size != 1.0) {
+    const Eigen::Vector2d c = bounding_box(silhouette_).center();
+    for (auto& v : pm.vertices) v = c + (v - c) / params_.inflated_size;
+  }
+
   // Front: the mesh as drawn. Back: its mirror image (u -> -u) with reversed triangles, so both patches
   // read counter-clockwise from the fabric's outside. Rim vertices are shared; back interior vertices
   // get new 3D ids after the front's.

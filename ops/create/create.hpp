@@ -22,6 +22,7 @@ struct CreateParams {
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
+  double inflated_size = 0.763;    // the pattern is the silhouette / this (a pillow's inflated / cut size); 1: as drawn
 };
 
 // Turns a hand-drawn stroke into a clean closed counter-clockwise silhouette: drops repeated points,

@@ -23,10 +23,10 @@ struct Outcome {
   OpReport report;
 };
 
-Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}) {
+Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}, CreateParams params = {}) {
   Outcome o;
   o.model.edge_length = edge_length;
-  CreateOperation op(stroke, view);
+  CreateOperation op(stroke, view, params);
   o.report = run_operation(o.model, op, {});
   return o;
 }
@@ -152,15 +152,38 @@ TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no 
   check_pattern_invariants(o.model);
 }
 
-TEST_CASE("create's fit steps scale the whole patch by their uniform part: a disc fits in three steps") {
+TEST_CASE("create's fit steps scale the whole patch by their uniform part: a disc cut as drawn fits in three steps") {
   // A pillow's silhouette is about 0.76 x its pattern: moving the outline by the gap alone closes about
   // three quarters of it per step (4 steps to converge); the second step asks for the growth the first one
   // showed missing, and the third finds the disc within tolerance.
-  const Outcome o = create(test::circle(10.0, 400), 0.7);
+  CreateParams as_drawn;
+  as_drawn.inflated_size = 1.0;
+  const Outcome o = create(test::circle(10.0, 400), 0.7, {}, as_drawn);
   CHECK(o.report.converged);
   CHECK(o.report.iterations <= 3);
   CHECK(o.report.error_mean < 0.003 * 28.3);
   check_pattern_invariants(o.model);
+}
+
+TEST_CASE("create cuts the pattern larger by a pillow's shrink: fewer fit steps than cut as drawn") {
+  CreateParams as_drawn;
+  as_drawn.inflated_size = 1.0;
+  // A disc inflates to 0.763 of its cut radius whatever its size: cut larger by that, it fits at once.
+  const Outcome disc = create(test::circle(10.0, 400), 0.7);
+  CHECK(disc.report.converged);
+  CHECK(disc.report.iterations == 1);
+  // Other outlines shrink by other amounts, and the fit takes the rest in no more steps.
+  Polyline2 ellipse;
+  for (int i = 0; i < 200; ++i) {
+    const double a = 2.0 * M_PI * i / 200;
+    ellipse.emplace_back(12.0 * std::cos(a), 6.0 * std::sin(a));
+  }
+  const Outcome larger = create(ellipse, 0.5), drawn = create(ellipse, 0.5, {}, as_drawn);
+  MESSAGE("ellipse: " << larger.report.iterations << " fit steps, " << larger.report.cycles << " iterations cut larger; " << drawn.report.iterations << ", " << drawn.report.cycles << " as drawn; gaps " << larger.report.error_mean << " / " << drawn.report.error_mean);
+  CHECK(larger.report.converged);
+  CHECK(drawn.report.converged);
+  CHECK(larger.report.iterations <= drawn.report.iterations);  // measured 3 and 3 (172 and 148 solver iterations)
+  check_pattern_invariants(larger.model);
 }
 
 TEST_CASE("create honours the view it was drawn in") {

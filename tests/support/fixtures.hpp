@@ -24,11 +24,14 @@ inline Polyline2 circle(double r, int n, Eigen::Vector2d c = {0, 0}) {
   return p;
 }
 
-// A flat two-disc pillow (the create operation's construct, without fitting).
+// A flat two-disc pillow of cut radius `radius` (the create operation's construct, without fitting, and
+// without the pattern's allowance for the inflation's shrink).
 inline Model pillow(double radius, double edge_length) {
   Model m;
   m.edge_length = edge_length;
-  ops::CreateOperation op(circle(radius, 64), View{});
+  ops::CreateParams as_cut;
+  as_cut.inflated_size = 1.0;
+  ops::CreateOperation op(circle(radius, 64), View{}, as_cut);
   op.construct(m);
   return m;
 }
