@@ -383,8 +383,17 @@ FitStatus CreateOperation::fit_step(Model& model) {
   for (size_t k = 0; k < nr; ++k) outline0[k] = uv0[rim_[k]];
   // The simulated rim wrinkles where the cloth is compressed; low-pass the gaps along the outline so the
   // pattern follows the stroke, not the wrinkles.
+  // Over a length fixed against the model's size, whatever the resolution: n passes of (1/4, 1/2, 1/4)
+  // spread a gap over sqrt(n / 2) outline edges. (A fixed count of passes left the gaps of a 200k-vertex
+  // bear rough at the scale of its edges, and the fit stalled on folds near its ears.)
+  double perimeter0 = 0.0;
+  for (size_t k = 0; k < nr; ++k) perimeter0 += (outline0[(k + 1) % nr] - outline0[k]).norm();
+  const double spacing = perimeter0 / static_cast<double>(nr);
+  const double smoothing = params_.gap_smoothing_length * size_;
+  const int passes = std::clamp(static_cast<int>(std::lround(2.0 * smoothing * smoothing / (spacing * spacing))),
+                                params_.gap_smoothing_passes, 4000);
   std::vector<double> step = gap;
-  for (int pass = 0; pass < params_.gap_smoothing_passes; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     std::vector<double> next(nr);
     for (size_t k = 0; k < nr; ++k) next[k] = 0.25 * step[(k + nr - 1) % nr] + 0.5 * step[k] + 0.25 * step[(k + 1) % nr];
     step = std::move(next);

@@ -18,7 +18,8 @@ struct CreateParams {
   double tolerance_mean = 0.003;   // converged: mean gap below this fraction of the stroke's size ...
   double tolerance_max = 0.012;    // ... and the largest gap below this fraction
   double realizable_max = 0.02;    // gaps above this fraction of the size are reported as not realizable
-  int gap_smoothing_passes = 2;    // (1/4, 1/2, 1/4) passes over the gaps along the outline per step
+  int gap_smoothing_passes = 2;    // at least this many (1/4, 1/2, 1/4) passes over the gaps along the outline
+  double gap_smoothing_length = 0.017;  // ... and as many as spread a gap over this fraction of the size
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length

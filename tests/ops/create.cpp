@@ -233,6 +233,21 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
   }
 }
 
+TEST_CASE("create at 20k vertices converges on the bear: the gaps are smoothed over a length, not a count of points" *
+          doctest::skip(kSanitized)) {
+  // With two (1/4, 1/2, 1/4) passes whatever the resolution the gaps stayed rough at the scale of an edge:
+  // 16 fit steps here (and cut as drawn the fit stalled at a mean gap of 1.4 cm).
+  Design d = load_design_file(test::source_path("examples/bear.json"));
+  d.edge_length = 0.27;
+  const auto registry = ops::default_registry();
+  const Replay r = replay_design(d, registry, {});
+  REQUIRE(r.reports.size() == 1);
+  CHECK(r.model.mesh.num_vertices() > 15000);
+  CHECK(r.reports[0].converged);
+  CHECK(r.reports[0].iterations <= 12);  // measured 9
+  check_pattern_invariants(r.model);
+}
+
 TEST_CASE("a sharp concavity is reported, not looped on") {
   // A crescent-like notch far deeper than a stuffed pillow can follow.
   Polyline2 s;
