@@ -71,16 +71,17 @@ inline void forward(const View& L, int k, double* w, int32_t col_end, const int3
   }
 }
 
-// Back substitution of supernode k: its columns of w from the rows below, already final.
-inline void backward(const View& L, int k, double* w) {
+// Supernode k's columns of w, last to first, each from its rows below it up to row `end` (exclusive) and
+// a sum over the rows from `end` on given per column in `below` (nullptr: there are none).
+inline void back_columns(const View& L, int k, int end, const double* below, double* w) {
   const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
   const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
   const double* Lx = L.x + L.px[k];
   const int* rows = L.s + psi;
   for (int j = ncols - 1; j >= 0; --j) {
     const double* col = Lx + static_cast<size_t>(j) * nsrow;
-    double a0 = 0, a1 = 0, a2 = 0;
-    for (int i = j + 1; i < nsrow; ++i) {
+    double a0 = below ? below[3 * j] : 0.0, a1 = below ? below[3 * j + 1] : 0.0, a2 = below ? below[3 * j + 2] : 0.0;
+    for (int i = j + 1; i < end; ++i) {
       const double* t = w + 3 * static_cast<size_t>(rows[i]);
       a0 += col[i] * t[0];
       a1 += col[i] * t[1];
@@ -93,6 +94,9 @@ inline void backward(const View& L, int k, double* w) {
     zj[2] = (zj[2] - a2) / d;
   }
 }
+
+// Back substitution of supernode k: its columns of w from the rows below, already final.
+inline void backward(const View& L, int k, double* w) { back_columns(L, k, L.pi[k + 1] - L.pi[k], nullptr, w); }
 
 // forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
 // parallel blocks (each row's updates in the same column order as forward()).
@@ -153,21 +157,7 @@ void backward_wide(const View& L, int k, double* w, std::vector<double>& below) 
       below[3 * j + 2] = a2;
     }
   });
-  for (int j = ncols - 1; j >= 0; --j) {
-    const double* col = Lx + static_cast<size_t>(j) * nsrow;
-    double a0 = below[3 * j], a1 = below[3 * j + 1], a2 = below[3 * j + 2];
-    for (int i = j + 1; i < ncols; ++i) {
-      const double* t = w + 3 * static_cast<size_t>(rows[i]);
-      a0 += col[i] * t[0];
-      a1 += col[i] * t[1];
-      a2 += col[i] * t[2];
-    }
-    double* zj = w + 3 * static_cast<size_t>(k1 + j);
-    const double d = col[j];
-    zj[0] = (zj[0] - a0) / d;
-    zj[1] = (zj[1] - a1) / d;
-    zj[2] = (zj[2] - a2) / d;
-  }
+  back_columns(L, k, ncols, below.data(), w);
 }
 
 // A top supernode worth splitting across threads.
