@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
@@ -229,6 +230,7 @@ struct AdmmSolver::Impl {
   // seams' bending no longer has the same entries).
   Eigen::SparseMatrix<double> K;
   std::vector<int32_t> face_dest, diag_dest, bend_dest;  // per triplet in assembly order: its slot in K
+  std::vector<std::pair<int32_t, int32_t>> bend_entry;    // the seams' triplets' (row, column)
   std::vector<std::array<int32_t, 3>> assembled_tri;
   std::vector<uint8_t> assembled_pinned;
   double face_value(int32_t f, int i, int j) const {
@@ -294,7 +296,12 @@ void AdmmSolver::Impl::assemble(const SimMesh& m, double kb) {
   bend_dest.resize(trip.size() - face_triplets - n);
   for (size_t k = 0; k < face_triplets; ++k) face_dest[k] = slot_of(trip[k]);
   for (int32_t i = 0; i < n; ++i) diag_dest[i] = slot_of(trip[face_triplets + i]);
-  for (size_t k = 0; k < bend_dest.size(); ++k) bend_dest[k] = slot_of(trip[face_triplets + n + k]);
+  bend_entry.resize(bend_dest.size());
+  for (size_t k = 0; k < bend_dest.size(); ++k) {
+    const auto& e = trip[face_triplets + n + k];
+    bend_dest[k] = slot_of(e);
+    bend_entry[k] = {e.row(), e.col()};
+  }
   assembled_tri = m.tri;
   assembled_pinned = m.pinned;
 }
@@ -307,7 +314,10 @@ bool AdmmSolver::Impl::assemble_in_place(const SimMesh& m, double kb) {
   coupling_row.clear();
   coupling_vertex.clear();
   add_seam_bending(m, kb, bend);
+  // The seams' entries depend on the seams and the rest lengths too, not only on the triangles.
   if (bend.size() != bend_dest.size()) return false;
+  for (size_t e = 0; e < bend.size(); ++e)
+    if (bend_entry[e] != std::pair<int32_t, int32_t>{bend[e].row(), bend[e].col()}) return false;
   // add_seam_bending put its couplings first; the faces' come first in assemble(): keep that order.
   std::vector<double> bend_cval = std::move(coupling_val);
   std::vector<int32_t> bend_crow = std::move(coupling_row), bend_cvertex = std::move(coupling_vertex);
