@@ -242,6 +242,27 @@ struct AdmmSolver::Impl {
     coupling_row.push_back(r);
     coupling_vertex.push_back(vertex);
   }
+  void clear_couplings() {
+    coupling_val.clear();
+    coupling_row.clear();
+    coupling_vertex.clear();
+  }
+  // Every face's 3x3 block in assembly order: entries between free rows go to free(row, column, value),
+  // those coupling a free row to a pinned vertex to the couplings.
+  template <class Free>
+  void face_entries(const SimMesh& m, Free&& free) {
+    for (int32_t f = 0; f < nf; ++f) {
+      const auto& t = m.tri[f];
+      for (int i = 0; i < 3; ++i) {
+        if (row[t[i]] < 0) continue;
+        for (int j = 0; j < 3; ++j) {
+          const double val = face_value(f, i, j);
+          if (row[t[j]] >= 0) free(row[t[i]], row[t[j]], val);
+          else add_coupling(val, row[t[i]], t[j]);
+        }
+      }
+    }
+  }
   void assemble(const SimMesh& m, double kb);
   bool assemble_in_place(const SimMesh& m, double kb);
 
@@ -265,20 +286,8 @@ void AdmmSolver::Impl::assemble(const SimMesh& m, double kb) {
   const int32_t n = static_cast<int32_t>(free_vertices.size());
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(9 * static_cast<size_t>(nf) + n);
-  coupling_val.clear();
-  coupling_row.clear();
-  coupling_vertex.clear();
-  for (int32_t f = 0; f < nf; ++f) {
-    const auto& t = m.tri[f];
-    for (int i = 0; i < 3; ++i) {
-      if (row[t[i]] < 0) continue;
-      for (int j = 0; j < 3; ++j) {
-        const double val = face_value(f, i, j);
-        if (row[t[j]] >= 0) trip.emplace_back(row[t[i]], row[t[j]], val);
-        else add_coupling(val, row[t[i]], t[j]);
-      }
-    }
-  }
+  clear_couplings();
+  face_entries(m, [&](int32_t r, int32_t c, double val) { trip.emplace_back(r, c, val); });
   const size_t face_triplets = trip.size();
   for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, rho * mu * rest.vertex_area[free_vertices[i]]);
   add_seam_bending(m, kb, trip);
@@ -310,9 +319,7 @@ bool AdmmSolver::Impl::assemble_in_place(const SimMesh& m, double kb) {
   const int32_t n = static_cast<int32_t>(free_vertices.size());
   std::vector<Eigen::Triplet<double>> bend;
   const size_t couplings_before = coupling_val.size();
-  coupling_val.clear();
-  coupling_row.clear();
-  coupling_vertex.clear();
+  clear_couplings();
   add_seam_bending(m, kb, bend);
   // The seams' entries depend on the seams and the rest lengths too, not only on the triangles.
   if (bend.size() != bend_dest.size()) return false;
@@ -321,24 +328,12 @@ bool AdmmSolver::Impl::assemble_in_place(const SimMesh& m, double kb) {
   // add_seam_bending put its couplings first; the faces' come first in assemble(): keep that order.
   std::vector<double> bend_cval = std::move(coupling_val);
   std::vector<int32_t> bend_crow = std::move(coupling_row), bend_cvertex = std::move(coupling_vertex);
-  coupling_val.clear();
-  coupling_row.clear();
-  coupling_vertex.clear();
+  clear_couplings();
   coupling_val.reserve(couplings_before);
   double* val = K.valuePtr();
   std::fill(val, val + K.nonZeros(), 0.0);
   size_t k = 0;
-  for (int32_t f = 0; f < nf; ++f) {
-    const auto& t = m.tri[f];
-    for (int i = 0; i < 3; ++i) {
-      if (row[t[i]] < 0) continue;
-      for (int j = 0; j < 3; ++j) {
-        const double v = face_value(f, i, j);
-        if (row[t[j]] >= 0) val[face_dest[k++]] += v;
-        else add_coupling(v, row[t[i]], t[j]);
-      }
-    }
-  }
+  face_entries(m, [&](int32_t, int32_t, double v) { val[face_dest[k++]] += v; });
   for (int32_t i = 0; i < n; ++i) val[diag_dest[i]] += rho * mu * rest.vertex_area[free_vertices[i]];
   for (size_t e = 0; e < bend.size(); ++e) val[bend_dest[e]] += bend[e].value();
   for (size_t e = 0; e < bend_cval.size(); ++e) add_coupling(bend_cval[e], bend_crow[e], bend_cvertex[e]);
