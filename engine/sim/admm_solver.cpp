@@ -266,9 +266,71 @@ struct AdmmSolver::Impl {
   void assemble(const SimMesh& m, double kb);
   bool assemble_in_place(const SimMesh& m, double kb);
 
+  // rhs3 <- rhs3 - K x over the free rows (K is symmetric: its column i is row i).
+  void subtract_product() {
+    const int* outer = K.outerIndexPtr();
+    const int* inner = K.innerIndexPtr();
+    const double* val = K.valuePtr();
+    par::parallel_for(0, static_cast<int32_t>(K.cols()), kVertexGrain, [&](const par::Range& r) {
+      for (int32_t i = r.begin(); i != r.end(); ++i) {
+        double a0 = 0, a1 = 0, a2 = 0;
+        for (int p = outer[i]; p < outer[i + 1]; ++p) {
+          const double* xj = &x[3 * static_cast<size_t>(free_vertices[inner[p]])];
+          a0 += val[p] * xj[0];
+          a1 += val[p] * xj[1];
+          a2 += val[p] * xj[2];
+        }
+        rhs3(i, 0) -= a0;
+        rhs3(i, 1) -= a1;
+        rhs3(i, 2) -= a2;
+      }
+    });
+  }
+  // |r - K dx| / |r| for r = rhs3, dx = sol3: how far the rounded factor's correction falls short.
+  double correction_shortfall() const {
+    const int* outer = K.outerIndexPtr();
+    const int* inner = K.innerIndexPtr();
+    const double* val = K.valuePtr();
+    const auto sums = par::deterministic_reduce(
+        0, static_cast<int32_t>(K.cols()), kVertexGrain, std::pair<double, double>{0.0, 0.0},
+        [&](const par::Range& r, std::pair<double, double> acc) {
+          for (int32_t i = r.begin(); i != r.end(); ++i)
+            for (int d = 0; d < 3; ++d) {
+              double a = rhs3(i, d);
+              for (int p = outer[i]; p < outer[i + 1]; ++p) a -= val[p] * sol3(inner[p], d);
+              acc.first += a * a;
+              acc.second += rhs3(i, d) * rhs3(i, d);
+            }
+          return acc;
+        },
+        [](std::pair<double, double> a, std::pair<double, double> b) {
+          return std::pair<double, double>{a.first + b.first, a.second + b.second};
+        });
+    return sums.second > 0 ? std::sqrt(sums.first / sums.second) : 0.0;
+  }
+  bool use_rounded = false;     // the substitutions read the rounded factor
+  bool check_rounded = false;   // the next solve checks that the rounded factor contracts the correction
+
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
+    if (substitution.ready() && use_rounded) {
+      subtract_product();
+      sol3.resize(rhs3.rows(), 3);
+      substitution.solve_rounded(chol.factor(), rhs3.data(), sol3.data());
+      if (check_rounded) {
+        check_rounded = false;
+        // A contraction of 0.1 per iteration or better costs no extra iterations (measured: 1e-3 to 1e-2
+        // on the pillows up to 200k vertices); worse, the doubles take over until the next factorization.
+        if (correction_shortfall() > 0.1) {
+          use_rounded = false;
+          substitution.solve(chol.factor(), rhs3.data(), sol3.data());
+        }
+      }
+      for (size_t i = 0; i < free_vertices.size(); ++i)
+        for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] += sol3(static_cast<Eigen::Index>(i), d);
+      return;
+    }
     if (substitution.ready()) {
       sol3.resize(rhs3.rows(), 3);
       substitution.solve(chol.factor(), rhs3.data(), sol3.data());
@@ -461,6 +523,8 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     // The numeric factorization keeps the supernodal structure; read it once per analysis (the
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
+    s.use_rounded = s.check_rounded = params_.rounded_factor && s.substitution.ready();
+    if (s.use_rounded) s.substitution.round_values(s.chol.factor());
   }
   s.rhs3.resize(n, 3);
 

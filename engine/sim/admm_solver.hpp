@@ -50,6 +50,11 @@ struct AdmmParams {
   // alpha F(x) + (1 - alpha) z_old. 1.5 takes 70 iterations where plain ADMM (1) takes 100 from the flat
   // pillows; 1.7 and above stall. A warm reset runs plain ADMM, which gets there sooner from nearby.
   double over_relaxation = 1.5;
+  // The substitutions read the factor's values rounded to float (half the memory traffic, the
+  // substitutions' bound) and solve for the correction of the last iterate, K dx = b - K x_k: the
+  // rounding error shrinks with dx and vanishes at the fixed point (same iterations and shape as with
+  // doubles). Off, or a factor that does not contract the correction enough, uses the doubles.
+  bool rounded_factor = true;
   int64_t max_iterations = 20000;             // guard
 };
 

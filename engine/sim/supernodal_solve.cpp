@@ -1,6 +1,6 @@
 // Three-column forward and back substitution over a CHOLMOD supernodal factor (supernodal_solve.hpp).
 //
-// Reads:  the factor (super, pi, px, s, x, Perm), b (n x 3)
+// Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_), b (n x 3)
 // Writes: w_ (the permuted right-hand side, solved in place), per subtree its own slice of buffer_, x
 //
 // The supernodes are numbered in postorder, so a subtree of the elimination tree is a contiguous range
@@ -28,143 +28,216 @@ namespace plushie {
 
 namespace {
 
+// The factor's structure with its values as T: CHOLMOD's doubles, or their rounded float copy.
+template <class T>
 struct View {
   const int* super;
   const int* pi;
   const int* px;
   const int* s;
-  const double* x;
-  explicit View(const cholmod_factor* L)
+  const T* x;
+  View(const cholmod_factor* L, const T* values)
       : super(static_cast<const int*>(L->super)), pi(static_cast<const int*>(L->pi)),
-        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(static_cast<const double*>(L->x)) {}
+        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(values) {}
 };
 
-// Forward elimination of supernode k: w's own columns solved, updates of rows below subtracted (rows at or
-// after col_end into top[top_index[row]] instead, as sums to subtract later).
-inline void forward(const View& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top) {
-  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
-  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const double* Lx = L.x + L.px[k];
-  const int* rows = L.s + psi;
-  // The first row at or after col_end (rows are ascending).
-  const int split = static_cast<int>(std::lower_bound(rows + ncols, rows + nsrow, col_end) - rows);
+// One supernode's right-hand sides as three contiguous arrays (x, y, z): the inner loops then run over
+// contiguous memory (and vectorize) instead of over scattered rows of w.
+struct Rows3 {
+  std::vector<double> store;
+  double* c[3] = {nullptr, nullptr, nullptr};
+  explicit Rows3(int n) : store(3 * static_cast<size_t>(std::max(n, 1))) {
+    const size_t m = store.size() / 3;
+    c[0] = store.data();
+    c[1] = c[0] + m;
+    c[2] = c[1] + m;
+  }
+};
+
+// The diagonal block's forward solve: z[d][0, ncols) <- L11^-1 z[d].
+template <class T>
+inline void diagonal_forward(const T* Lx, int ncols, int nsrow, double* const z[3]) {
+  double* __restrict z0 = z[0];
+  double* __restrict z1 = z[1];
+  double* __restrict z2 = z[2];
   for (int j = 0; j < ncols; ++j) {
-    const double* col = Lx + static_cast<size_t>(j) * nsrow;
-    double* zj = w + 3 * static_cast<size_t>(k1 + j);
-    const double d = col[j];
-    zj[0] /= d;
-    zj[1] /= d;
-    zj[2] /= d;
-    const double z0 = zj[0], z1 = zj[1], z2 = zj[2];
-    for (int i = j + 1; i < split; ++i) {
-      double* t = w + 3 * static_cast<size_t>(rows[i]);
-      t[0] -= col[i] * z0;
-      t[1] -= col[i] * z1;
-      t[2] -= col[i] * z2;
-    }
-    for (int i = split; i < nsrow; ++i) {
-      double* t = top + 3 * static_cast<size_t>(top_index[rows[i]]);
-      t[0] += col[i] * z0;
-      t[1] += col[i] * z1;
-      t[2] += col[i] * z2;
+    const T* col = Lx + static_cast<size_t>(j) * nsrow;
+    const double d = static_cast<double>(col[j]);
+    const double a0 = z0[j] /= d, a1 = z1[j] /= d, a2 = z2[j] /= d;
+    for (int i = j + 1; i < ncols; ++i) {
+      const double l = col[i];
+      z0[i] -= l * a0;
+      z1[i] -= l * a1;
+      z2[i] -= l * a2;
     }
   }
 }
 
-// Supernode k's columns of w, last to first, each from its rows below it up to row `end` (exclusive) and
-// a sum over the rows from `end` on given per column in `below` (nullptr: there are none).
-inline void back_columns(const View& L, int k, int end, const double* below, double* w) {
+// s[d][i - begin] = sum_j L(i, j) z[d][j] over the supernode's columns j, for its rows i in [begin, end)
+// below the diagonal block. Columns four at a time, the same grouping for every row whatever the range.
+template <class T>
+inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end, const double* const z[3],
+                           double* const s[3]) {
+  const int len = end - begin;
+  double* __restrict s0 = s[0];
+  double* __restrict s1 = s[1];
+  double* __restrict s2 = s[2];
+  std::fill_n(s0, len, 0.0);
+  std::fill_n(s1, len, 0.0);
+  std::fill_n(s2, len, 0.0);
+  int j = 0;
+  for (; j + 4 <= ncols; j += 4) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
+    const T* __restrict c1 = c0 + nsrow;
+    const T* __restrict c2 = c1 + nsrow;
+    const T* __restrict c3 = c2 + nsrow;
+    const double x0 = z[0][j], x1 = z[0][j + 1], x2 = z[0][j + 2], x3 = z[0][j + 3];
+    const double y0 = z[1][j], y1 = z[1][j + 1], y2 = z[1][j + 2], y3 = z[1][j + 3];
+    const double w0 = z[2][j], w1 = z[2][j + 1], w2 = z[2][j + 2], w3 = z[2][j + 3];
+    for (int i = 0; i < len; ++i) {
+      const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
+      s0[i] += (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
+      s1[i] += (l0 * y0 + l1 * y1) + (l2 * y2 + l3 * y3);
+      s2[i] += (l0 * w0 + l1 * w1) + (l2 * w2 + l3 * w3);
+    }
+  }
+  for (; j < ncols; ++j) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
+    const double x0 = z[0][j], y0 = z[1][j], w0 = z[2][j];
+    for (int i = 0; i < len; ++i) {
+      const double l0 = c0[i];
+      s0[i] += l0 * x0;
+      s1[i] += l0 * y0;
+      s2[i] += l0 * w0;
+    }
+  }
+}
+
+// a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
+// [jbegin, jend).
+template <class T>
+inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
+                       double* const a[3]) {
+  const double* __restrict g0 = g[0];
+  const double* __restrict g1 = g[1];
+  const double* __restrict g2 = g[2];
+  for (int j = jbegin; j < jend; ++j) {
+    const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
+    double a0 = 0.0, a1 = 0.0, a2 = 0.0;
+    for (int i = ncols; i < nsrow; ++i) {
+      const double l = col[i];
+      a0 += l * g0[i];
+      a1 += l * g1[i];
+      a2 += l * g2[i];
+    }
+    a[0][j] = a0;
+    a[1][j] = a1;
+    a[2][j] = a2;
+  }
+}
+
+// The diagonal block's back solve: w's rows k1 .. k1 + ncols - 1, last to first, given the sums a over
+// the rows below.
+template <class T>
+inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* const a[3], double* wk) {
+  for (int j = ncols - 1; j >= 0; --j) {
+    const T* col = Lx + static_cast<size_t>(j) * nsrow;
+    double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+    for (int i = j + 1; i < ncols; ++i) {
+      const double l = col[i];
+      a0 += l * wk[3 * i];
+      a1 += l * wk[3 * i + 1];
+      a2 += l * wk[3 * i + 2];
+    }
+    const double d = static_cast<double>(col[j]);
+    wk[3 * j] = (wk[3 * j] - a0) / d;
+    wk[3 * j + 1] = (wk[3 * j + 1] - a1) / d;
+    wk[3 * j + 2] = (wk[3 * j + 2] - a2) / d;
+  }
+}
+
+// Forward elimination of supernode k: w's own columns solved, the sums for the rows below subtracted from
+// w (rows at or after col_end added to top[top_index[row]] instead, to subtract later).
+template <class T>
+inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top,
+                    Rows3& r) {
   const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
   const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const double* Lx = L.x + L.px[k];
+  const T* Lx = L.x + L.px[k];
   const int* rows = L.s + psi;
-  for (int j = ncols - 1; j >= 0; --j) {
-    const double* col = Lx + static_cast<size_t>(j) * nsrow;
-    double a0 = below ? below[3 * j] : 0.0, a1 = below ? below[3 * j + 1] : 0.0, a2 = below ? below[3 * j + 2] : 0.0;
-    for (int i = j + 1; i < end; ++i) {
-      const double* t = w + 3 * static_cast<size_t>(rows[i]);
-      a0 += col[i] * t[0];
-      a1 += col[i] * t[1];
-      a2 += col[i] * t[2];
-    }
-    double* zj = w + 3 * static_cast<size_t>(k1 + j);
-    const double d = col[j];
-    zj[0] = (zj[0] - a0) / d;
-    zj[1] = (zj[1] - a1) / d;
-    zj[2] = (zj[2] - a2) / d;
-  }
+  double* wk = w + 3 * static_cast<size_t>(k1);
+  for (int j = 0; j < ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  diagonal_forward(Lx, ncols, nsrow, r.c);
+  for (int j = 0; j < ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  double* const s[3] = {r.c[0] + ncols, r.c[1] + ncols, r.c[2] + ncols};
+  below_products(Lx, ncols, nsrow, ncols, nsrow, r.c, s);
+  // The first row at or after col_end (rows are ascending).
+  const int split = static_cast<int>(std::lower_bound(rows + ncols, rows + nsrow, col_end) - rows);
+  for (int i = ncols; i < split; ++i)
+    for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(rows[i]) + d] -= r.c[d][i];
+  for (int i = split; i < nsrow; ++i)
+    for (int d = 0; d < 3; ++d) top[3 * static_cast<size_t>(top_index[rows[i]]) + d] += r.c[d][i];
 }
 
 // Back substitution of supernode k: its columns of w from the rows below, already final.
-inline void backward(const View& L, int k, double* w) { back_columns(L, k, L.pi[k + 1] - L.pi[k], nullptr, w); }
-
-// forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
-// parallel blocks (each row's updates in the same column order as forward()).
-void forward_wide(const View& L, int k, double* w) {
+template <class T>
+inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
   const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
   const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const double* Lx = L.x + L.px[k];
+  const T* Lx = L.x + L.px[k];
   const int* rows = L.s + psi;
-  for (int j = 0; j < ncols; ++j) {
-    const double* col = Lx + static_cast<size_t>(j) * nsrow;
-    double* zj = w + 3 * static_cast<size_t>(k1 + j);
-    const double d = col[j];
-    zj[0] /= d;
-    zj[1] /= d;
-    zj[2] /= d;
-    for (int i = j + 1; i < ncols; ++i) {
-      double* t = w + 3 * static_cast<size_t>(rows[i]);
-      t[0] -= col[i] * zj[0];
-      t[1] -= col[i] * zj[1];
-      t[2] -= col[i] * zj[2];
-    }
-  }
-  par::parallel_for(ncols, nsrow, 512, [&](const par::Range& r) {
-    for (int j = 0; j < ncols; ++j) {
-      const double* col = Lx + static_cast<size_t>(j) * nsrow;
-      const double* zj = w + 3 * static_cast<size_t>(k1 + j);
-      const double z0 = zj[0], z1 = zj[1], z2 = zj[2];
-      for (int i = r.begin(); i != r.end(); ++i) {
-        double* t = w + 3 * static_cast<size_t>(rows[i]);
-        t[0] -= col[i] * z0;
-        t[1] -= col[i] * z1;
-        t[2] -= col[i] * z2;
-      }
-    }
+  for (int i = ncols; i < nsrow; ++i)
+    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(rows[i]) + d];
+  below_dots(Lx, ncols, nsrow, 0, ncols, r.c, r.c);
+  diagonal_backward(Lx, ncols, nsrow, r.c, w + 3 * static_cast<size_t>(k1));
+}
+
+// forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
+// parallel blocks (each row's sum the same as forward() gives).
+template <class T>
+void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
+  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
+  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
+  const T* Lx = L.x + L.px[k];
+  const int* rows = L.s + psi;
+  double* wk = w + 3 * static_cast<size_t>(k1);
+  for (int j = 0; j < ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  diagonal_forward(Lx, ncols, nsrow, r.c);
+  for (int j = 0; j < ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  par::parallel_for(ncols, nsrow, 512, [&](const par::Range& range) {
+    Rows3 sums(static_cast<int>(range.size()));
+    below_products(Lx, ncols, nsrow, range.begin(), range.end(), r.c, sums.c);
+    for (int i = range.begin(); i != range.end(); ++i)
+      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(rows[i]) + d] -= sums.c[d][i - range.begin()];
   });
 }
 
-// backward() of a large supernode: the rows below its diagonal block summed per column in parallel, then
-// the diagonal block.
-void backward_wide(const View& L, int k, double* w, std::vector<double>& below) {
+// backward() of a large supernode: the sums over the rows below its diagonal block, per column, in
+// parallel.
+template <class T>
+void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
   const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
   const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const double* Lx = L.x + L.px[k];
+  const T* Lx = L.x + L.px[k];
   const int* rows = L.s + psi;
-  below.assign(3 * static_cast<size_t>(ncols), 0.0);
-  par::parallel_for(0, ncols, 16, [&](const par::Range& r) {
-    for (int j = r.begin(); j != r.end(); ++j) {
-      const double* col = Lx + static_cast<size_t>(j) * nsrow;
-      double a0 = 0, a1 = 0, a2 = 0;
-      for (int i = ncols; i < nsrow; ++i) {
-        const double* t = w + 3 * static_cast<size_t>(rows[i]);
-        a0 += col[i] * t[0];
-        a1 += col[i] * t[1];
-        a2 += col[i] * t[2];
-      }
-      below[3 * j] = a0;
-      below[3 * j + 1] = a1;
-      below[3 * j + 2] = a2;
-    }
+  for (int i = ncols; i < nsrow; ++i)
+    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(rows[i]) + d];
+  par::parallel_for(0, ncols, 16, [&](const par::Range& range) {
+    below_dots(Lx, ncols, nsrow, range.begin(), range.end(), r.c, r.c);
   });
-  back_columns(L, k, ncols, below.data(), w);
+  diagonal_backward(Lx, ncols, nsrow, r.c, w + 3 * static_cast<size_t>(k1));
 }
 
 // A top supernode worth splitting across threads.
 inline bool wide(const int* super, const int* pi, int k) {
   return static_cast<int64_t>(super[k + 1] - super[k]) * (pi[k + 1] - pi[k]) >= 32768;
 }
-inline bool wide(const View& L, int k) { return wide(L.super, L.pi, k); }
+template <class T>
+inline bool wide(const View<T>& L, int k) { return wide(L.super, L.pi, k); }
 
 }  // namespace
 
@@ -173,9 +246,10 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
   if (!L || !L->is_super || !L->is_ll || L->itype != CHOLMOD_INT || L->xtype != CHOLMOD_REAL ||
       L->dtype != CHOLMOD_DOUBLE || !L->super || !L->pi || !L->px || !L->s || !L->Perm)
     return false;
-  const View v(L);
+  const View<double> v(L, static_cast<const double*>(L->x));
   n_ = static_cast<int32_t>(L->n);
   const int ns = static_cast<int>(L->nsuper);
+  max_rows_ = 0;
   std::vector<int32_t> col_super(n_);
   for (int k = 0; k < ns; ++k)
     for (int c = v.super[k]; c < v.super[k + 1]; ++c) col_super[c] = k;
@@ -185,6 +259,7 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
   double total = 0.0;
   for (int k = 0; k < ns; ++k) {
     const int ncols = v.super[k + 1] - v.super[k], nsrow = v.pi[k + 1] - v.pi[k];
+    max_rows_ = std::max(max_rows_, nsrow);
     work[k] += static_cast<double>(ncols) * nsrow;
     total += static_cast<double>(ncols) * nsrow;
     if (nsrow > ncols) {
@@ -260,7 +335,25 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
 }
 
 void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x) {
-  const View v(L);
+  substitute(View<double>(L, static_cast<const double*>(L->x)), L, b, x);
+}
+
+void SupernodalSolve::round_values(const cholmod_factor* L) {
+  const double* lx = static_cast<const double*>(L->x);
+  rounded_.resize(L->xsize);
+  par::parallel_for(0, static_cast<int32_t>((L->xsize + 65535) / 65536), 1, [&](const par::Range& r) {
+    for (int32_t c = r.begin(); c != r.end(); ++c)
+      for (size_t i = 65536 * static_cast<size_t>(c); i < std::min<size_t>(L->xsize, 65536 * (c + size_t{1})); ++i)
+        rounded_[i] = static_cast<float>(lx[i]);
+  });
+}
+
+void SupernodalSolve::solve_rounded(const cholmod_factor* L, const double* b, double* x) {
+  substitute(View<float>(L, rounded_.data()), L, b, x);
+}
+
+template <class V>
+void SupernodalSolve::substitute(const V& v, const cholmod_factor* L, const double* b, double* x) {
   const int* perm = static_cast<const int*>(L->Perm);
   const size_t n = static_cast<size_t>(n_);
   double* w = w_.data();
@@ -271,10 +364,12 @@ void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x)
   const int32_t tasks = static_cast<int32_t>(task_first_.size());
   const size_t slice = 3 * static_cast<size_t>(top_columns_);
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
+    Rows3 scratch(max_rows_);
     for (int32_t t = r.begin(); t != r.end(); ++t) {
       double* top = buffer_.data() + t * slice;
       std::fill_n(top, slice, 0.0);
-      for (int32_t k = task_first_[t]; k <= task_last_[t]; ++k) forward(v, k, w, task_col_end_[t], top_index_.data(), top);
+      for (int32_t k = task_first_[t]; k <= task_last_[t]; ++k)
+        forward(v, k, w, task_col_end_[t], top_index_.data(), top, scratch);
     }
   });
   for (int32_t t = 0; t < tasks; ++t) {
@@ -286,17 +381,19 @@ void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x)
       }
   }
   // The top supernodes see only top rows below them (ancestors of a top supernode are top).
+  Rows3 scratch(max_rows_);
   for (int32_t k : top_) {
-    if (wide(v, k)) forward_wide(v, k, w);
-    else forward(v, k, w, n_, top_index_.data(), nullptr);
+    if (wide(v, k)) forward_wide(v, k, w, scratch);
+    else forward(v, k, w, n_, top_index_.data(), nullptr, scratch);
   }
   for (auto it = top_.rbegin(); it != top_.rend(); ++it) {
-    if (wide(v, *it)) backward_wide(v, *it, w, below_);
-    else backward(v, *it, w);
+    if (wide(v, *it)) backward_wide(v, *it, w, scratch);
+    else backward(v, *it, w, scratch);
   }
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
+    Rows3 task_scratch(max_rows_);
     for (int32_t t = r.begin(); t != r.end(); ++t)
-      for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(v, k, w);
+      for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(v, k, w, task_scratch);
   });
   par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
     for (int32_t k = r.begin(); k != r.end(); ++k)

@@ -3,6 +3,7 @@
 // right-hand sides at once, with independent subtrees of the supernodal elimination tree in parallel
 // (supernodal_solve.cpp). CHOLMOD's own solve runs on one thread through small BLAS calls; this one reads
 // the same factor with plain loops and uses every core for the subtrees.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,14 @@ class SupernodalSolve {
   // major with leading dimension n (Eigen's MatrixXd). x may not alias b.
   void solve(const cholmod_factor_struct* factor, const double* b, double* x);
 
+  // The same with the factor's values rounded to float (half the memory traffic): round_values() after
+  // each numeric factorization, then solve_rounded(). Its solution is that of a matrix within float
+  // rounding of A: a caller that needs A's own solution refines it (AdmmSolver solves for the correction
+  // of its last iterate, which makes the error vanish at the fixed point).
+  void round_values(const cholmod_factor_struct* factor);
+  void solve_rounded(const cholmod_factor_struct* factor, const double* b, double* x);
+  std::size_t factor_entries() const { return rounded_.size(); }
+
   int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }
   double top_fraction() const { return top_fraction_; }  // share of the factor's entries outside the subtrees
   int32_t wide_top() const { return wide_top_; }          // top supernodes large enough to split across threads
@@ -36,8 +45,11 @@ class SupernodalSolve {
   int32_t wide_top_ = 0;
   double top_fraction_ = 0.0;
   std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
-  std::vector<double> below_;                    // backward: a wide supernode's sums over its lower rows
-  std::vector<double> buffer_;                   // per subtree: its updates of the top columns (top_columns_ x 3)
+  int32_t max_rows_ = 0;                         // the most rows of one supernode
+  std::vector<double> buffer_;
+  std::vector<float> rounded_;                   // the factor's values as float (round_values)
+  template <class View>
+  void substitute(const View& v, const cholmod_factor_struct* factor, const double* b, double* x);                   // per subtree: its updates of the top columns (top_columns_ x 3)
 };
 
 }  // namespace plushie

@@ -189,6 +189,28 @@ TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pat
   CHECK(r.thickness == doctest::Approx(p.thickness).epsilon(0.005));
 }
 
+TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shape in the same iterations") {
+  Model doubles = test::pillow(10.0, 0.5), rounded = doubles;
+  AdmmParams exact;
+  exact.rounded_factor = false;
+  AdmmSolver a(exact), b;  // b: the default, rounded
+  a.reset(doubles.mesh);
+  b.reset(rounded.mesh);
+  const SimStatus sa = a.run(doubles.mesh, 100000), sb = b.run(rounded.mesh, 100000);
+  REQUIRE(sa.converged);
+  REQUIRE(sb.converged);
+  CHECK(sb.cycles == sa.cycles);
+  // Solving with the rounded factor alone moves the shape by about 1% (a float factor's own fixed point);
+  // solving for the correction of the last iterate leaves it where the doubles put it.
+  double worst = 0.0;
+  for (int32_t v = 0; v < doubles.mesh.num_vertices(); ++v)
+    worst = std::max({worst, std::abs(double(doubles.mesh.x[v]) - rounded.mesh.x[v]),
+                      std::abs(double(doubles.mesh.y[v]) - rounded.mesh.y[v]),
+                      std::abs(double(doubles.mesh.z[v]) - rounded.mesh.z[v])});
+  MESSAGE("largest vertex difference " << worst << " cm on a 7.6 cm pillow");
+  CHECK(worst < 3e-3);  // measured 7.6e-4
+}
+
 TEST_CASE("ADMM holds pinned vertices where they are") {
   Model m = test::pillow(3.0, 0.4);
   m.mesh.pinned[0] = 1;

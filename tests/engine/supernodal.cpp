@@ -1,5 +1,5 @@
 // The three-column supernodal substitution (engine/sim/supernodal_solve.hpp) against CHOLMOD's own solve,
-// and its independence of the thread count.
+// and its independence of the thread count; the same with the factor's values rounded to float.
 #include <doctest/doctest.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -64,5 +64,19 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     CHECK((x1 - reference).norm() < 1e-10 * reference.norm());
     CHECK((K * x1 - b).norm() < 1e-9 * b.norm());
     CHECK(x1 == x2);
+    // The factor's values rounded to float: a solution within float rounding (not the doubles' one), and
+    // one step of refinement with it gains two digits or more.
+    sub.round_values(chol.factor());
+    Eigen::MatrixXd r1(K.rows(), 3), r2(K.rows(), 3);
+    tbb::task_arena(1).execute([&] { sub.solve_rounded(chol.factor(), b.data(), r1.data()); });
+    tbb::task_arena(2).execute([&] { sub.solve_rounded(chol.factor(), b.data(), r2.data()); });
+    CHECK(r1 == r2);
+    const double err = (r1 - reference).norm() / reference.norm();
+    CHECK(err > 1e-12);
+    CHECK(err < 1e-3);
+    const Eigen::MatrixXd residual = b - K * r1;
+    Eigen::MatrixXd correction(K.rows(), 3);
+    sub.solve_rounded(chol.factor(), residual.data(), correction.data());
+    CHECK((r1 + correction - reference).norm() < 0.05 * err * reference.norm());  // measured 2e-5 to 5e-3
   }
 }
