@@ -221,50 +221,51 @@ struct AdmmSolver::Impl {
     return load2 > 0 ? std::sqrt(num / load2) : 0.0;
   }
 
-  // Adds the seams' bending stiffness (kb) to the system matrix's triplets and fills bend_*.
-  void add_seam_bending(const SimMesh& m, double kb, std::vector<Eigen::Triplet<double>>& trip);
-
   // The system matrix K = rho sum_t A_t D_t^T D_t + rho mu M + Kb over the free rows, and the couplings
-  // to pinned vertices. assemble() builds it from triplets and records where each value went;
-  // assemble_in_place() sums new values into those places (false, with nothing changed in K, if the
-  // seams' bending no longer has the same entries).
+  // to pinned vertices. Its pattern (per free column: the vertex, its free neighbours, its seam-bending
+  // partners) changes only with the triangles, the pins and the seams' bending entries; build_pattern()
+  // also records, for each column, where each of its contributions lands, so that fill_values() sums
+  // every column on its own (in parallel, in a fixed order) at each reset.
   Eigen::SparseMatrix<double> K;
-  std::vector<int32_t> face_dest, diag_dest, bend_dest;  // per triplet in assembly order: its slot in K
-  std::vector<std::pair<int32_t, int32_t>> bend_entry;    // the seams' triplets' (row, column)
-  std::vector<std::array<int32_t, 3>> assembled_tri;
-  std::vector<uint8_t> assembled_pinned;
+  std::vector<int64_t> dest_offset;  // per free column: its first slot in dest
+  std::vector<int32_t> dest;         // per contribution, in fill order: its index in K's values
+  std::vector<std::array<int32_t, 3>> patterned_tri;
+  std::vector<uint8_t> patterned_pinned;
+  std::vector<int32_t> patterned_bend_offset, patterned_bend_vertex;
   double face_value(int32_t f, int i, int j) const {
     const double* bf = &b[6 * static_cast<size_t>(f)];
     return rho * rest.area[f] * (bf[2 * i] * bf[2 * j] + bf[2 * i + 1] * bf[2 * j + 1]);
   }
+  static int corner_of(const std::array<int32_t, 3>& t, int32_t v) { return t[0] == v ? 0 : (t[1] == v ? 1 : 2); }
   void add_coupling(double val, int32_t r, int32_t vertex) {
     coupling_val.push_back(val);
     coupling_row.push_back(r);
     coupling_vertex.push_back(vertex);
   }
-  void clear_couplings() {
-    coupling_val.clear();
-    coupling_row.clear();
-    coupling_vertex.clear();
-  }
-  // Every face's 3x3 block in assembly order: entries between free rows go to free(row, column, value),
-  // those coupling a free row to a pinned vertex to the couplings.
-  template <class Free>
-  void face_entries(const SimMesh& m, Free&& free) {
-    for (int32_t f = 0; f < nf; ++f) {
+  // Calls each(row or -1, value, vertex) for every contribution to free vertex v's column, in fill order:
+  // its faces' entries, the mass term, the seams' bending.
+  template <class Each>
+  void column_contributions(const SimMesh& m, int32_t v, Each&& each) const {
+    for (int32_t j = m.vf_offset[v]; j < m.vf_offset[v + 1]; ++j) {
+      const int32_t f = m.vf_face[j];
       const auto& t = m.tri[f];
-      for (int i = 0; i < 3; ++i) {
-        if (row[t[i]] < 0) continue;
-        for (int j = 0; j < 3; ++j) {
-          const double val = face_value(f, i, j);
-          if (row[t[j]] >= 0) free(row[t[i]], row[t[j]], val);
-          else add_coupling(val, row[t[i]], t[j]);
-        }
-      }
+      const int k = corner_of(t, v);
+      for (int i = 0; i < 3; ++i) each(row[t[i]], face_value(f, k, i), t[i]);
     }
+    each(row[v], rho * mu * rest.vertex_area[v], v);
+    for (int32_t j = bend_offset[v]; j < bend_offset[v + 1]; ++j) each(row[bend_vertex[j]], bend_coef[j], bend_vertex[j]);
   }
-  void assemble(const SimMesh& m, double kb);
-  bool assemble_in_place(const SimMesh& m, double kb);
+  // True when K's pattern and dest still hold for this mesh and its seams' bending entries.
+  bool pattern_holds(const SimMesh& m) const {
+    return K.rows() == static_cast<Eigen::Index>(free_vertices.size()) && !dest_offset.empty() &&
+           patterned_tri == m.tri && patterned_pinned == m.pinned && patterned_bend_offset == bend_offset &&
+           patterned_bend_vertex == bend_vertex;
+  }
+  void build_pattern(const SimMesh& m);
+  void fill_values(const SimMesh& m);
+
+  // Fills bend_offset, bend_vertex, bend_coef: the seams' bending stiffness Kb row by row (kb its scale).
+  void seam_bending(const SimMesh& m, double kb);
 
   // rhs3 <- rhs3 - K x over the free rows (K is symmetric: its column i is row i).
   void subtract_product() {
@@ -344,111 +345,127 @@ struct AdmmSolver::Impl {
 };
 
 
-void AdmmSolver::Impl::assemble(const SimMesh& m, double kb) {
+void AdmmSolver::Impl::build_pattern(const SimMesh& m) {
   const int32_t n = static_cast<int32_t>(free_vertices.size());
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(9 * static_cast<size_t>(nf) + n);
-  clear_couplings();
-  face_entries(m, [&](int32_t r, int32_t c, double val) { trip.emplace_back(r, c, val); });
-  const size_t face_triplets = trip.size();
-  for (int32_t i = 0; i < n; ++i) trip.emplace_back(i, i, rho * mu * rest.vertex_area[free_vertices[i]]);
-  add_seam_bending(m, kb, trip);
-  K.resize(n, n);
-  K.setFromTriplets(trip.begin(), trip.end());
-  K.makeCompressed();
-  // Where each triplet went (column-major: the row among the column's sorted row indices).
-  auto slot_of = [&](const Eigen::Triplet<double>& e) {
-    const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[e.col()];
-    const int* end = K.innerIndexPtr() + K.outerIndexPtr()[e.col() + 1];
-    return static_cast<int32_t>(std::lower_bound(begin, end, e.row()) - K.innerIndexPtr());
-  };
-  face_dest.resize(face_triplets);
-  diag_dest.resize(n);
-  bend_dest.resize(trip.size() - face_triplets - n);
-  for (size_t k = 0; k < face_triplets; ++k) face_dest[k] = slot_of(trip[k]);
-  for (int32_t i = 0; i < n; ++i) diag_dest[i] = slot_of(trip[face_triplets + i]);
-  bend_entry.resize(bend_dest.size());
-  for (size_t k = 0; k < bend_dest.size(); ++k) {
-    const auto& e = trip[face_triplets + n + k];
-    bend_dest[k] = slot_of(e);
-    bend_entry[k] = {e.row(), e.col()};
+  // Per column: its sorted, distinct free rows, and its number of contributions.
+  std::vector<int32_t> count(n + 1, 0);
+  std::vector<int64_t> contributions(n + 1, 0);
+  par::parallel_for(0, n, kVertexGrain, [&](const par::Range& r) {
+    std::vector<int32_t> rows;
+    for (int32_t c = r.begin(); c != r.end(); ++c) {
+      rows.clear();
+      int64_t k = 0;
+      column_contributions(m, free_vertices[c], [&](int32_t rw, double, int32_t) {
+        ++k;
+        if (rw >= 0) rows.push_back(rw);
+      });
+      std::sort(rows.begin(), rows.end());
+      count[c + 1] = static_cast<int32_t>(std::unique(rows.begin(), rows.end()) - rows.begin());
+      contributions[c + 1] = k;
+    }
+  });
+  for (int32_t c = 0; c < n; ++c) {
+    count[c + 1] += count[c];
+    contributions[c + 1] += contributions[c];
   }
-  assembled_tri = m.tri;
-  assembled_pinned = m.pinned;
+  K = Eigen::SparseMatrix<double>(n, n);
+  K.resizeNonZeros(count[n]);
+  std::copy(count.begin(), count.end(), K.outerIndexPtr());
+  dest_offset = std::move(contributions);
+  dest.resize(static_cast<size_t>(dest_offset[n]));
+  int* inner = K.innerIndexPtr();
+  par::parallel_for(0, n, kVertexGrain, [&](const par::Range& r) {
+    std::vector<int32_t> rows;
+    for (int32_t c = r.begin(); c != r.end(); ++c) {
+      rows.clear();
+      column_contributions(m, free_vertices[c], [&](int32_t rw, double, int32_t) {
+        if (rw >= 0) rows.push_back(rw);
+      });
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      std::copy(rows.begin(), rows.end(), inner + count[c]);
+      int64_t k = dest_offset[c];
+      column_contributions(m, free_vertices[c], [&](int32_t rw, double, int32_t) {
+        dest[k++] = rw < 0 ? -1 : count[c] + static_cast<int32_t>(std::lower_bound(rows.begin(), rows.end(), rw) - rows.begin());
+      });
+    }
+  });
+  patterned_tri = m.tri;
+  patterned_pinned = m.pinned;
+  patterned_bend_offset = bend_offset;
+  patterned_bend_vertex = bend_vertex;
 }
 
-bool AdmmSolver::Impl::assemble_in_place(const SimMesh& m, double kb) {
+void AdmmSolver::Impl::fill_values(const SimMesh& m) {
   const int32_t n = static_cast<int32_t>(free_vertices.size());
-  std::vector<Eigen::Triplet<double>> bend;
-  const size_t couplings_before = coupling_val.size();
-  clear_couplings();
-  add_seam_bending(m, kb, bend);
-  // The seams' entries depend on the seams and the rest lengths too, not only on the triangles.
-  if (bend.size() != bend_dest.size()) return false;
-  for (size_t e = 0; e < bend.size(); ++e)
-    if (bend_entry[e] != std::pair<int32_t, int32_t>{bend[e].row(), bend[e].col()}) return false;
-  // add_seam_bending put its couplings first; the faces' come first in assemble(): keep that order.
-  std::vector<double> bend_cval = std::move(coupling_val);
-  std::vector<int32_t> bend_crow = std::move(coupling_row), bend_cvertex = std::move(coupling_vertex);
-  clear_couplings();
-  coupling_val.reserve(couplings_before);
   double* val = K.valuePtr();
-  std::fill(val, val + K.nonZeros(), 0.0);
-  size_t k = 0;
-  face_entries(m, [&](int32_t, int32_t, double v) { val[face_dest[k++]] += v; });
-  for (int32_t i = 0; i < n; ++i) val[diag_dest[i]] += rho * mu * rest.vertex_area[free_vertices[i]];
-  for (size_t e = 0; e < bend.size(); ++e) val[bend_dest[e]] += bend[e].value();
-  for (size_t e = 0; e < bend_cval.size(); ++e) add_coupling(bend_cval[e], bend_crow[e], bend_cvertex[e]);
-  return true;
+  const int* outer = K.outerIndexPtr();
+  par::parallel_for(0, n, kVertexGrain, [&](const par::Range& r) {
+    for (int32_t c = r.begin(); c != r.end(); ++c) {
+      std::fill(val + outer[c], val + outer[c + 1], 0.0);
+      int64_t k = dest_offset[c];
+      column_contributions(m, free_vertices[c], [&](int32_t, double value, int32_t) {
+        const int32_t d = dest[k++];
+        if (d >= 0) val[d] += value;
+      });
+    }
+  });
+  // The couplings of free rows to pinned vertices (for the right-hand side), where there are pins.
+  coupling_val.clear();
+  coupling_row.clear();
+  coupling_vertex.clear();
+  if (static_cast<int32_t>(free_vertices.size()) == nv) return;
+  for (int32_t c = 0; c < n; ++c)
+    column_contributions(m, free_vertices[c], [&](int32_t rw, double value, int32_t vertex) {
+      if (rw < 0) add_coupling(value, c, vertex);
+    });
 }
 
 // The seams' bending energy kb/2 sum_v w_v |kappa_v|^2 over every vertex v with exactly two seam edges
 // (to a and b; ends and junctions of seams have none): kappa_v = ((x_a - x_v) / l_a + (x_b - x_v) / l_b) /
 // w_v, w_v = (l_a + l_b) / 2 with the rest lengths, the discrete curvature of the seam line. Quadratic with
 // a constant Hessian, so it joins the system matrix and costs nothing per iteration.
-void AdmmSolver::Impl::add_seam_bending(const SimMesh& m, double kb, std::vector<Eigen::Triplet<double>>& trip) {
-  Impl& s = *this;
-  std::vector<std::vector<std::pair<int32_t, double>>> rows(s.nv);
-  if (kb > 0 && static_cast<int32_t>(m.seam.size()) == m.num_edges()) {
-    for (int32_t v = 0; v < s.nv; ++v) {
-      int32_t nb[2], ed[2], count = 0;
-      for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) {
-        const int32_t e = m.ve_edge[k] >> 1;
-        if (!m.seam[e]) continue;
-        if (count < 2) {
-          nb[count] = m.other_end(m.ve_edge[k]);
-          ed[count] = e;
-        }
-        ++count;
+void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
+  bend_offset.assign(nv + 1, 0);
+  bend_vertex.clear();
+  bend_coef.clear();
+  if (!(kb > 0) || static_cast<int32_t>(m.seam.size()) != m.num_edges()) return;
+  // The seam vertices with their two seam neighbours: each adds a 3x3 block to the rows of all three.
+  struct Bend {
+    int32_t id[3];
+    double c[3];
+    double scale;
+  };
+  std::vector<Bend> bends;
+  for (int32_t v = 0; v < nv; ++v) {
+    int32_t nb[2], ed[2], count = 0;
+    for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) {
+      const int32_t e = m.ve_edge[k] >> 1;
+      if (!m.seam[e]) continue;
+      if (count < 2) {
+        nb[count] = m.other_end(m.ve_edge[k]);
+        ed[count] = e;
       }
-      if (count != 2) continue;
-      const double la = m.rest[ed[0]], lb = m.rest[ed[1]];
-      if (!(la > 0 && lb > 0)) continue;
-      const int32_t id[3] = {nb[0], v, nb[1]};
-      const double c[3] = {1.0 / la, -(1.0 / la + 1.0 / lb), 1.0 / lb};
-      const double scale = kb * 2.0 / (la + lb);
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) rows[id[i]].emplace_back(id[j], scale * c[i] * c[j]);
+      ++count;
     }
+    if (count != 2) continue;
+    const double la = m.rest[ed[0]], lb = m.rest[ed[1]];
+    if (!(la > 0 && lb > 0)) continue;
+    bends.push_back({{nb[0], v, nb[1]}, {1.0 / la, -(1.0 / la + 1.0 / lb), 1.0 / lb}, kb * 2.0 / (la + lb)});
   }
-  s.bend_offset.assign(s.nv + 1, 0);
-  s.bend_vertex.clear();
-  s.bend_coef.clear();
-  for (int32_t v = 0; v < s.nv; ++v) {
-    for (const auto& [w, val] : rows[v]) {
-      s.bend_vertex.push_back(w);
-      s.bend_coef.push_back(val);
-      if (s.row[v] < 0) continue;
-      if (s.row[w] >= 0) {
-        trip.emplace_back(s.row[v], s.row[w], val);
-      } else {
-        s.coupling_val.push_back(val);
-        s.coupling_row.push_back(s.row[v]);
-        s.coupling_vertex.push_back(w);
+  for (const Bend& bd : bends)
+    for (int i = 0; i < 3; ++i) bend_offset[bd.id[i] + 1] += 3;
+  for (int32_t v = 0; v < nv; ++v) bend_offset[v + 1] += bend_offset[v];
+  bend_vertex.resize(bend_offset[nv]);
+  bend_coef.resize(bend_offset[nv]);
+  std::vector<int32_t> next(bend_offset.begin(), bend_offset.end() - 1);
+  for (const Bend& bd : bends)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const int32_t k = next[bd.id[i]]++;
+        bend_vertex[k] = bd.id[j];
+        bend_coef[k] = bd.scale * bd.c[i] * bd.c[j];
       }
-    }
-    s.bend_offset[v + 1] = static_cast<int32_t>(s.bend_vertex.size());
-  }
 }
 
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
@@ -494,13 +511,13 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       s.free_vertices.push_back(v);
     }
   const int32_t n = static_cast<int32_t>(s.free_vertices.size());
-  // The system matrix. After a fit step (same triangles, same pins) only its values change: they are
-  // summed in place through the positions found when it was built (a tenth of the time of rebuilding it
-  // from triplets at 200k vertices).
+  // The system matrix. After a fit step (same triangles, pins and seam-bending entries) only its values
+  // change: they are summed in place, column by column, through the slots found with the pattern.
   const double kb = params_.seam_bending * s.pressure * std::pow(size, 4);
-  const bool in_place = s.K.rows() == n && !s.face_dest.empty() && s.assembled_tri == mesh.tri &&
-                        s.assembled_pinned == mesh.pinned && s.assemble_in_place(mesh, kb);
-  if (!in_place) s.assemble(mesh, kb);
+  s.seam_bending(mesh, kb);
+  const bool in_place = s.pattern_holds(mesh);
+  if (!in_place) s.build_pattern(mesh);
+  s.fill_values(mesh);
   const Eigen::SparseMatrix<double>& K = s.K;
   if (n > 0) {
     const CholmodGuard guard;
