@@ -1,6 +1,12 @@
 #include "engine/core/cholmod_threads.hpp"
 
+#include <SuiteSparse_config.h>
 #include <dlfcn.h>
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
 
 namespace plushie {
 
@@ -21,8 +27,40 @@ void keep_openmp_serial_on_this_thread() {
   if (set) set(0);
 }
 
+// CHOLMOD's factor of a 200k-vertex pattern is over 100 MB, allocated afresh at each analysis: on 4 KiB
+// pages its first touch costs a page fault per page (see huge_pages.hpp). Its large blocks come from
+// huge pages instead; free() releases both kinds.
+constexpr size_t kHugePage = size_t{2} << 20;
+
+void* huge_malloc(size_t bytes) {
+  if (bytes < kHugePage) return std::malloc(bytes);
+  const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, rounded);
+  if (p) madvise(p, rounded, MADV_HUGEPAGE);
+  return p;
+}
+
+void* huge_calloc(size_t count, size_t size) {
+  if (size != 0 && count > static_cast<size_t>(-1) / size) return nullptr;
+  if (count * size < kHugePage) return std::calloc(count, size);
+  void* p = huge_malloc(count * size);
+  if (p) std::memset(p, 0, count * size);
+  return p;
+}
+
+void install_cholmod_allocator() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    SuiteSparse_config.malloc_func = huge_malloc;
+    SuiteSparse_config.calloc_func = huge_calloc;
+  });
+}
+
 }  // namespace
 
-CholmodGuard::CholmodGuard() : lock_(cholmod_mutex()) { keep_openmp_serial_on_this_thread(); }
+CholmodGuard::CholmodGuard() : lock_(cholmod_mutex()) {
+  install_cholmod_allocator();
+  keep_openmp_serial_on_this_thread();
+}
 
 }  // namespace plushie

@@ -23,6 +23,7 @@
 
 #include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/huge_pages.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/sim/supernodal_solve.hpp"
 #include "engine/sim/tension_field.hpp"
@@ -81,13 +82,14 @@ struct Sums {
 struct AdmmSolver::Impl {
   int32_t nv = 0, nf = 0;
   TriangleRest rest;
-  std::vector<double> b;       // per face 6: dF/dx_c column j, index 2c + j
-  std::vector<double> z, u;    // per face 6: column 0 xyz, column 1 xyz
+  HugeVector<double> b;        // per face 6: dF/dx_c column j, index 2c + j
+  HugeVector<double> z, u;     // per face 6: column 0 xyz, column 1 xyz
+  // Large arrays on huge pages (engine/core/huge_pages.hpp).
   // per face 9, per corner k at 3k: the face's share of the next right-hand side (xyz), and in the other
   // array of the force imbalance (written only on iterations that check convergence). Two arrays, so
   // that the other iterations write and read only the first.
-  std::vector<double> rhs_out, force_out;
-  std::vector<int32_t> slot;   // per vf_face entry j of vertex v: the offset 9 f + 3 k of v's corner
+  HugeVector<double> rhs_out, force_out;
+  HugeVector<int32_t> slot;    // per vf_face entry j of vertex v: the offset 9 f + 3 k of v's corner
   std::vector<double> x;       // #V x 3
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
   std::vector<int32_t> free_vertices;
@@ -228,7 +230,7 @@ struct AdmmSolver::Impl {
   // every column on its own (in parallel, in a fixed order) at each reset.
   Eigen::SparseMatrix<double> K;
   std::vector<int64_t> dest_offset;  // per free column: its first slot in dest
-  std::vector<int32_t> dest;         // per contribution, in fill order: its index in K's values
+  HugeVector<int32_t> dest;          // per contribution, in fill order: its index in K's values
   std::vector<std::array<int32_t, 3>> patterned_tri;
   std::vector<uint8_t> patterned_pinned;
   std::vector<int32_t> patterned_bend_offset, patterned_bend_vertex;

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/huge_pages.hpp"
+
 struct cholmod_factor_struct;
 
 namespace plushie {
@@ -47,7 +49,7 @@ class SupernodalSolve {
   std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
   int32_t max_rows_ = 0;                         // the most rows of one supernode
   std::vector<double> buffer_;
-  std::vector<float> rounded_;                   // the factor's values as float (round_values)
+  HugeVector<float> rounded_;                    // the factor's values as float (round_values)
   template <class View>
   void substitute(const View& v, const cholmod_factor_struct* factor, const double* b, double* x);                   // per subtree: its updates of the top columns (top_columns_ x 3)
 };
