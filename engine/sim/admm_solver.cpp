@@ -313,6 +313,7 @@ struct AdmmSolver::Impl {
   }
   bool use_rounded = false;     // the substitutions read the rounded factor
   bool check_rounded = false;   // the next solve checks that the rounded factor contracts the correction
+  double shortfall_limit = 0.1;
 
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
@@ -325,7 +326,7 @@ struct AdmmSolver::Impl {
         check_rounded = false;
         // A contraction of 0.1 per iteration or better costs no extra iterations (measured: 1e-3 to 1e-2
         // on the pillows up to 200k vertices); worse, the doubles take over until the next factorization.
-        if (correction_shortfall() > 0.1) {
+        if (correction_shortfall() > shortfall_limit) {
           use_rounded = false;
           substitution.solve(chol.factor(), rhs3.data(), sol3.data());
         }
@@ -470,6 +471,8 @@ void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
       }
 }
 
+bool AdmmSolver::uses_rounded_factor() const { return impl_->use_rounded && !impl_->check_rounded; }
+
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
 AdmmSolver::~AdmmSolver() = default;
 
@@ -543,6 +546,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
     s.use_rounded = s.check_rounded = params_.rounded_factor && s.substitution.ready();
+    s.shortfall_limit = params_.rounded_shortfall_limit;
     if (s.use_rounded) s.substitution.round_values(s.chol.factor());
   }
   s.rhs3.resize(n, 3);

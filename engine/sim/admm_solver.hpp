@@ -55,6 +55,7 @@ struct AdmmParams {
   // rounding error shrinks with dx and vanishes at the fixed point (same iterations and shape as with
   // doubles). Off, or a factor that does not contract the correction enough, uses the doubles.
   bool rounded_factor = true;
+  double rounded_shortfall_limit = 0.1;       // |r - K dx| / |r| above which the doubles take over
   int64_t max_iterations = 20000;             // guard
 };
 
@@ -67,6 +68,8 @@ class AdmmSolver final : public Solver {
   SimStatus run(SimMesh& mesh, int64_t budget) override;
   const SimStatus& status() const override { return status_; }
   double stretch_residual() const { return stretch_residual_; }
+  // Whether the substitutions read the rounded factor (false: off, not checked yet, or it fell short).
+  bool uses_rounded_factor() const;
 
  private:
   struct Impl;

@@ -209,6 +209,20 @@ TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shap
                       std::abs(double(doubles.mesh.z[v]) - rounded.mesh.z[v])});
   MESSAGE("largest vertex difference " << worst << " cm on a 7.6 cm pillow");
   CHECK(worst < 3e-3);  // measured 7.6e-4
+  CHECK(b.uses_rounded_factor());
+  CHECK_FALSE(a.uses_rounded_factor());
+  // A rounded factor that falls short of the limit hands over to the doubles after its first solve, and
+  // the solve still reaches the doubles' shape.
+  Model strict = test::pillow(10.0, 0.5);
+  AdmmParams no_slack;
+  no_slack.rounded_shortfall_limit = 0.0;
+  AdmmSolver c(no_slack);
+  c.reset(strict.mesh);
+  const SimStatus sc = c.run(strict.mesh, 100000);
+  REQUIRE(sc.converged);
+  CHECK_FALSE(c.uses_rounded_factor());
+  CHECK(sc.cycles == sa.cycles);
+  CHECK(measure(strict.mesh).radius == doctest::Approx(measure(doubles.mesh).radius).epsilon(1e-4));
 }
 
 TEST_CASE("ADMM holds pinned vertices where they are") {
