@@ -71,6 +71,7 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
 }
 
 constexpr int64_t kCheckEvery = 4;
+constexpr int32_t kPrefetchAhead = 16;
 
 struct Sums {
   double primal = 0.0;  // sum A |F - z|^2
@@ -133,6 +134,12 @@ struct AdmmSolver::Impl {
         [&](const par::Range& r, Sums acc) {
           for (int32_t f = r.begin(); f != r.end(); ++f) {
             const auto& t = m.tri[f];
+            // The corners' positions are scattered over x (the mesher's vertex order): ask for a later
+            // face's corners now, so that their cache misses overlap this face's arithmetic.
+            if (f + kPrefetchAhead < r.end()) {
+              const auto& ahead = m.tri[f + kPrefetchAhead];
+              for (int k = 0; k < 3; ++k) __builtin_prefetch(&x[3 * static_cast<size_t>(ahead[k])]);
+            }
             const double A = rest.area[f];
             double* zf = &z[6 * static_cast<size_t>(f)];
             double* uf = &u[6 * static_cast<size_t>(f)];
