@@ -541,6 +541,10 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
       analyzed = outer != s.analyzed_outer || inner != s.analyzed_inner;
       if (analyzed) {
+        // AMD alone: CHOLMOD's default also tries METIS when AMD's fill looks high, which at 200k
+        // vertices costs 1.2 s more than it saves.
+        s.chol.cholmod().nmethods = 1;
+        s.chol.cholmod().method[0].ordering = CHOLMOD_AMD;
         s.chol.analyzePattern(K);
         s.analyzed_outer = std::move(outer);
         s.analyzed_inner = std::move(inner);
