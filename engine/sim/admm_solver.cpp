@@ -563,29 +563,33 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.rhs3.resize(n, 3);
 
   s.x.resize(3 * static_cast<size_t>(s.nv));
-  for (int32_t v = 0; v < s.nv; ++v) {
-    s.x[3 * v] = mesh.x[v];
-    s.x[3 * v + 1] = mesh.y[v];
-    s.x[3 * v + 2] = mesh.z[v];
-  }
-  s.rhs_out.assign(9 * static_cast<size_t>(s.nf), 0.0);
-  s.force_out.assign(9 * static_cast<size_t>(s.nf), 0.0);
+  // The face pass writes every corner before the gather reads it: no need to clear them.
+  s.rhs_out.resize(9 * static_cast<size_t>(s.nf));
+  s.force_out.resize(9 * static_cast<size_t>(s.nf));
   s.slot.resize(mesh.vf_face.size());
-  for (int32_t v = 0; v < s.nv; ++v)
-    for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
-      const int32_t f = mesh.vf_face[j];
-      const int k = mesh.tri[f][0] == v ? 0 : (mesh.tri[f][1] == v ? 1 : 2);
-      s.slot[j] = 9 * f + 3 * k;
+  par::parallel_for(0, s.nv, kVertexGrain, [&](const par::Range& r) {
+    for (int32_t v = r.begin(); v != r.end(); ++v) {
+      s.x[3 * v] = mesh.x[v];
+      s.x[3 * v + 1] = mesh.y[v];
+      s.x[3 * v + 2] = mesh.z[v];
+      for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
+        const int32_t f = mesh.vf_face[j];
+        s.slot[j] = 9 * f + 3 * Impl::corner_of(mesh.tri[f], v);
+      }
     }
+  });
   if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
     // Cold start: z = F(x) projected, no stress yet.
-    s.z.assign(6 * static_cast<size_t>(s.nf), 0.0);
-    s.u.assign(6 * static_cast<size_t>(s.nf), 0.0);
-    for (int32_t f = 0; f < s.nf; ++f) {
-      double f0[3], f1[3];
-      s.deformation(mesh, f, f0, f1);
-      clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
-    }
+    s.z.resize(6 * static_cast<size_t>(s.nf));
+    s.u.resize(6 * static_cast<size_t>(s.nf));
+    par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
+      for (int32_t f = r.begin(); f != r.end(); ++f) {
+        double f0[3], f1[3];
+        s.deformation(mesh, f, f0, f1);
+        clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
+        std::fill_n(&s.u[6 * static_cast<size_t>(f)], 6, 0.0);
+      }
+    });
   }
   s.face_pass(mesh, false, true);
   s.force_residual = s.gather(mesh, true);
