@@ -3,8 +3,9 @@
 // Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset; seam, ve_offset/
 //         ve_edge and the edges' rest lengths for the seams' bending stiffness (at reset)
 // Writes: per face its own slots of z, u (6 values each), rhs_out and force_out (9 each: each corner's
-//         share of the right-hand side and of the force imbalance); per free vertex its own row of rhs3;
-//         x/y/z of the mesh after run()
+//         share of the right-hand side and of the force imbalance); per free vertex its own row of rhs3
+//         (also when the product K x is subtracted for the rounded factor's correction) and, at reset,
+//         its own column of K's values and pattern; x/y/z of the mesh after run()
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
