@@ -546,6 +546,10 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
         // vertices costs 1.2 s more than it saves.
         s.chol.cholmod().nmethods = 1;
         s.chol.cholmod().method[0].ordering = CHOLMOD_AMD;
+        // A small matrix's supernodes are too small for BLAS calls and threads to pay: the simplicial
+        // factor and CHOLMOD's own solve (2k vertices: the factorization 2 ms instead of 5, the whole
+        // stuffed shape 31 ms instead of 39; no gain at 20k).
+        s.chol.cholmod().supernodal = n < params_.supernodal_from ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
         s.chol.analyzePattern(K);
         s.analyzed_outer = std::move(outer);
         s.analyzed_inner = std::move(inner);

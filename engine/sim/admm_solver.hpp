@@ -56,6 +56,9 @@ struct AdmmParams {
   // doubles). Off, or a factor that does not contract the correction enough, uses the doubles.
   bool rounded_factor = true;
   double rounded_shortfall_limit = 0.1;       // |r - K dx| / |r| above which the doubles take over
+  // Free vertices from which the factor is supernodal (with the project's parallel substitutions and the
+  // rounded factor); below, CHOLMOD's simplicial factor and solve, faster for small meshes.
+  int32_t supernodal_from = 10000;
   int64_t max_iterations = 20000;             // guard
 };
 

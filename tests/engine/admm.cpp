@@ -92,7 +92,9 @@ TEST_CASE("ADMM and the paper's cycle agree at 2k vertices within the edge limit
 TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
   auto solve = [](int threads) {
     Model m = test::pillow(4.0, 0.1);  // about 11k vertices: several chunks per loop
-    AdmmSolver s;
+    AdmmParams supernodal;
+    supernodal.supernodal_from = 0;  // the project's parallel substitutions, whatever the default size
+    AdmmSolver s(supernodal);
     tbb::task_arena arena(threads);
     arena.execute([&] {
       s.reset(m.mesh);
@@ -191,9 +193,11 @@ TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pat
 
 TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shape in the same iterations") {
   Model doubles = test::pillow(10.0, 0.5), rounded = doubles;
-  AdmmParams exact;
+  // The supernodal factor at this size too (by default it starts at 10k free vertices).
+  AdmmParams exact, rounded_params;
+  exact.supernodal_from = rounded_params.supernodal_from = 0;
   exact.rounded_factor = false;
-  AdmmSolver a(exact), b;  // b: the default, rounded
+  AdmmSolver a(exact), b(rounded_params);  // b: the default, rounded
   a.reset(doubles.mesh);
   b.reset(rounded.mesh);
   const SimStatus sa = a.run(doubles.mesh, 100000), sb = b.run(rounded.mesh, 100000);
@@ -214,7 +218,7 @@ TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shap
   // A rounded factor that falls short of the limit hands over to the doubles after its first solve, and
   // the solve still reaches the doubles' shape.
   Model strict = test::pillow(10.0, 0.5);
-  AdmmParams no_slack;
+  AdmmParams no_slack = rounded_params;
   no_slack.rounded_shortfall_limit = 0.0;
   AdmmSolver c(no_slack);
   c.reset(strict.mesh);
