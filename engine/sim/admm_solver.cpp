@@ -73,6 +73,9 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
 
 constexpr int64_t kCheckEvery = 4;
 constexpr int32_t kPrefetchAhead = 16;
+// The face pass does enough per face (a projection, a cross product) for two threads to pay from 4k faces
+// (the 2k pillow: 31 ms instead of 34); the engine's lighter kernels keep kFaceGrain.
+constexpr int32_t kAdmmFaceGrain = 2048;
 
 struct Sums {
   double primal = 0.0;  // sum A |F - z|^2
@@ -131,7 +134,7 @@ struct AdmmSolver::Impl {
   // (pressure - rho A D^T u). Returns the primal sums.
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     return par::deterministic_reduce(
-        0, nf, kFaceGrain, Sums{},
+        0, nf, kAdmmFaceGrain, Sums{},
         [&](const par::Range& r, Sums acc) {
           for (int32_t f = r.begin(); f != r.end(); ++f) {
             const auto& t = m.tri[f];
