@@ -156,63 +156,74 @@ inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* c
   }
 }
 
+// Supernode k of the factor: its first column, its columns and rows, its values and row indices.
+template <class T>
+struct Supernode {
+  int k1, ncols, nsrow;
+  const T* Lx;
+  const int* rows;
+  Supernode(const View<T>& L, int k)
+      : k1(L.super[k]), ncols(L.super[k + 1] - L.super[k]), nsrow(L.pi[k + 1] - L.pi[k]), Lx(L.x + L.px[k]),
+        rows(L.s + L.pi[k]) {}
+};
+
+// The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved, their values also left in the
+// first ncols entries of r.
+template <class T>
+inline void forward_diagonal(const Supernode<T>& sn, double* w, Rows3& r) {
+  double* wk = w + 3 * static_cast<size_t>(sn.k1);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, r.c);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+}
+
+// The backward step's input: the rows below the diagonal block, from w into r's entries ncols .. nsrow - 1.
+template <class T>
+inline void gather_below(const Supernode<T>& sn, const double* w, Rows3& r) {
+  for (int i = sn.ncols; i < sn.nsrow; ++i)
+    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(sn.rows[i]) + d];
+}
+
 // Forward elimination of supernode k: w's own columns solved, the sums for the rows below subtracted from
 // w (rows at or after col_end added to top[top_index[row]] instead, to subtract later).
 template <class T>
 inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top,
                     Rows3& r) {
-  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
-  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const T* Lx = L.x + L.px[k];
-  const int* rows = L.s + psi;
-  double* wk = w + 3 * static_cast<size_t>(k1);
-  for (int j = 0; j < ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  diagonal_forward(Lx, ncols, nsrow, r.c);
-  for (int j = 0; j < ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
-  double* const s[3] = {r.c[0] + ncols, r.c[1] + ncols, r.c[2] + ncols};
-  below_products(Lx, ncols, nsrow, ncols, nsrow, r.c, s);
+  const Supernode<T> sn(L, k);
+  forward_diagonal(sn, w, r);
+  double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
+  below_products(sn.Lx, sn.ncols, sn.nsrow, sn.ncols, sn.nsrow, r.c, s);
   // The first row at or after col_end (rows are ascending).
-  const int split = static_cast<int>(std::lower_bound(rows + ncols, rows + nsrow, col_end) - rows);
-  for (int i = ncols; i < split; ++i)
-    for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(rows[i]) + d] -= r.c[d][i];
-  for (int i = split; i < nsrow; ++i)
-    for (int d = 0; d < 3; ++d) top[3 * static_cast<size_t>(top_index[rows[i]]) + d] += r.c[d][i];
+  const int split =
+      static_cast<int>(std::lower_bound(sn.rows + sn.ncols, sn.rows + sn.nsrow, col_end) - sn.rows);
+  for (int i = sn.ncols; i < split; ++i)
+    for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= r.c[d][i];
+  for (int i = split; i < sn.nsrow; ++i)
+    for (int d = 0; d < 3; ++d) top[3 * static_cast<size_t>(top_index[sn.rows[i]]) + d] += r.c[d][i];
 }
 
 // Back substitution of supernode k: its columns of w from the rows below, already final.
 template <class T>
 inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
-  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
-  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const T* Lx = L.x + L.px[k];
-  const int* rows = L.s + psi;
-  for (int i = ncols; i < nsrow; ++i)
-    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(rows[i]) + d];
-  below_dots(Lx, ncols, nsrow, 0, ncols, r.c, r.c);
-  diagonal_backward(Lx, ncols, nsrow, r.c, w + 3 * static_cast<size_t>(k1));
+  const Supernode<T> sn(L, k);
+  gather_below(sn, w, r);
+  below_dots(sn.Lx, sn.ncols, sn.nsrow, 0, sn.ncols, r.c, r.c);
+  diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
 }
 
 // forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
 // parallel blocks (each row's sum the same as forward() gives).
 template <class T>
 void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
-  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
-  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const T* Lx = L.x + L.px[k];
-  const int* rows = L.s + psi;
-  double* wk = w + 3 * static_cast<size_t>(k1);
-  for (int j = 0; j < ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  diagonal_forward(Lx, ncols, nsrow, r.c);
-  for (int j = 0; j < ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
-  par::parallel_for(ncols, nsrow, 512, [&](const par::Range& range) {
+  const Supernode<T> sn(L, k);
+  forward_diagonal(sn, w, r);
+  par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
     Rows3 sums(static_cast<int>(range.size()));
-    below_products(Lx, ncols, nsrow, range.begin(), range.end(), r.c, sums.c);
+    below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums.c);
     for (int i = range.begin(); i != range.end(); ++i)
-      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(rows[i]) + d] -= sums.c[d][i - range.begin()];
+      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= sums.c[d][i - range.begin()];
   });
 }
 
@@ -220,16 +231,12 @@ void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
 // parallel.
 template <class T>
 void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
-  const int k1 = L.super[k], ncols = L.super[k + 1] - k1;
-  const int psi = L.pi[k], nsrow = L.pi[k + 1] - psi;
-  const T* Lx = L.x + L.px[k];
-  const int* rows = L.s + psi;
-  for (int i = ncols; i < nsrow; ++i)
-    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(rows[i]) + d];
-  par::parallel_for(0, ncols, 16, [&](const par::Range& range) {
-    below_dots(Lx, ncols, nsrow, range.begin(), range.end(), r.c, r.c);
+  const Supernode<T> sn(L, k);
+  gather_below(sn, w, r);
+  par::parallel_for(0, sn.ncols, 16, [&](const par::Range& range) {
+    below_dots(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, r.c);
   });
-  diagonal_backward(Lx, ncols, nsrow, r.c, w + 3 * static_cast<size_t>(k1));
+  diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
 }
 
 // A top supernode worth splitting across threads.
