@@ -335,8 +335,8 @@ struct AdmmSolver::Impl {
       substitution.solve_rounded(chol.factor(), rhs3.data(), sol3.data());
       if (check_rounded) {
         check_rounded = false;
-        // A contraction of 0.1 per iteration or better costs no extra iterations (measured: 1e-3 to 1e-2
-        // on the pillows up to 200k vertices); worse, the doubles take over until the next factorization.
+        // A contraction of 0.1 per iteration or better costs no extra iterations (measured: 3e-5 on the
+        // pillows from 2k to 200k vertices); worse, the doubles take over until the next factorization.
         if (correction_shortfall() > shortfall_limit) {
           use_rounded = false;
           substitution.solve(chol.factor(), rhs3.data(), sol3.data());
