@@ -25,15 +25,17 @@ target_link_libraries(plushie_engine PUBLIC TBB::tbb Eigen3::Eigen OpenMeshCore 
 target_link_libraries(plushie_engine PRIVATE plushie_cholmod)
 target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
 
-# CGAL's mesher is header-heavy: one translation unit in its own library, compiled once.
-add_library(plushie_mesher geom/mesher.cpp)
-target_include_directories(plushie_mesher PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
-
-# The printable pattern: cairo (PDF, SVG, PNG) and Clipper (seam allowance), each in one translation unit.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
+
+# CGAL's mesher is header-heavy: one translation unit in its own library, compiled once; beside it the
+# repair of moved outlines with Clipper.
+add_library(plushie_mesher geom/mesher.cpp geom/outline_repair.cpp)
+target_include_directories(plushie_mesher PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen plushie_engine PRIVATE CGAL::CGAL PkgConfig::POLYCLIPPING)
+
+# The printable pattern: cairo (PDF, SVG, PNG) and Clipper (seam allowance), each in one translation unit.
 add_library(plushie_print
   print/options.cpp
   print/sewing.cpp

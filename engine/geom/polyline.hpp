@@ -61,6 +61,7 @@ class PolygonDistance {
   Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
   // Positive inside the polygon, negative outside.
   double signed_distance(const Eigen::Vector2d& p) const;
+  const Polyline2& polygon() const { return poly_; }
 
  private:
   Polyline2 poly_;

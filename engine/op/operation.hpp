@@ -5,9 +5,11 @@
 //   construct(model)  -> simulate to equilibrium -> fit(model) -> simulate -> fit -> ... until fit says done
 //
 // construct builds or edits patches and seams and sets the 3D positions, then calls model.compile();
-// fit makes one adjustment of the pattern geometry (not its topology) so that the next equilibrium is
-// closer to what the user drew, then calls model.update_rest_lengths(). Operations that need no fitting
-// (seam insertion, say) return done from their first fit.
+// fit makes one adjustment of the pattern geometry so that the next equilibrium is closer to what the
+// user drew, then calls model.update_rest_lengths(); a step whose triangles cannot follow the move may
+// instead mesh the patches afresh (new topology, positions carried over) and call model.compile(): the
+// solver's next reset sees the new topology and factors it. Operations that need no fitting (seam
+// insertion, say) return done from their first fit.
 //
 // Plugins live in ops/<name>/ and register themselves in a generated list (ops/CMakeLists.txt); nothing
 // in engine/ names a plugin. docs/adding-an-operation.md walks through ops/create.

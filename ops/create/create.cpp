@@ -7,7 +7,9 @@
 #include <stdexcept>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/geom/mesher.hpp"
+#include "engine/geom/outline_repair.hpp"
 #include "engine/op/params.hpp"
 
 namespace plushie::ops {
@@ -64,6 +66,106 @@ Polyline2 remove_stray_samples(Polyline2 pts) {
   }
   return pts;
 }
+
+// Finds, for a point of the plane, the nearest point of a triangle mesh that may be slightly folded (a
+// fit step's moved patch): the triangle and the barycentric coordinates there. A uniform grid of the
+// triangles' bounding boxes, searched in growing rings.
+class TriangleLocator {
+ public:
+  TriangleLocator(const std::vector<Eigen::Vector2d>& uv, const std::vector<std::array<int32_t, 3>>& tris, double cell)
+      : uv_(uv), tris_(tris) {
+    Eigen::AlignedBox2d box;
+    for (const auto& p : uv) box.extend(p);
+    lo_ = box.min();
+    // At most 2048 cells a side (a fine mesh's cells then hold a few hundred triangles, still fast).
+    cell_ = std::max({cell, box.sizes().maxCoeff() / 2048.0, 1e-12});
+    nx_ = static_cast<int>(box.sizes().x() / cell_) + 1;
+    ny_ = static_cast<int>(box.sizes().y() / cell_) + 1;
+    std::vector<int32_t> count(static_cast<size_t>(nx_) * ny_ + 1, 0);
+    auto cells = [&](const std::array<int32_t, 3>& t, auto&& visit) {
+      Eigen::AlignedBox2d b;
+      for (int32_t v : t) b.extend(uv_[v]);
+      const auto [x0, y0] = cell_of(b.min());
+      const auto [x1, y1] = cell_of(b.max());
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) visit(static_cast<size_t>(y) * nx_ + x);
+    };
+    for (const auto& t : tris) cells(t, [&](size_t c) { ++count[c + 1]; });
+    for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+    offset_ = count;
+    entries_.resize(count.back());
+    for (size_t i = 0; i < tris.size(); ++i) cells(tris[i], [&](size_t c) { entries_[count[c]++] = static_cast<int32_t>(i); });
+  }
+
+  struct Hit {
+    int32_t triangle = -1;
+    Eigen::Vector3d weights{1, 0, 0};
+  };
+  Hit locate(const Eigen::Vector2d& p) const {
+    Hit best;
+    double best_d = INFINITY;
+    const auto [cx, cy] = cell_of(p);
+    for (int ring = 0; ring <= std::max(nx_, ny_); ++ring) {
+      // Every triangle nearer than best_d has a cell within this ring, once the ring's inner edge is beyond it.
+      if (ring > 0 && (ring - 1) * cell_ > best_d) break;
+      for (int y = cy - ring; y <= cy + ring; ++y)
+        for (int x = cx - ring; x <= cx + ring; ++x) {
+          if (std::max(std::abs(x - cx), std::abs(y - cy)) != ring || x < 0 || y < 0 || x >= nx_ || y >= ny_) continue;
+          const size_t c = static_cast<size_t>(y) * nx_ + x;
+          for (int32_t k = offset_[c]; k < offset_[c + 1]; ++k) {
+            Eigen::Vector3d w(1, 0, 0);
+            const double d = distance(p, tris_[entries_[k]], w);
+            if (d < best_d) {
+              best_d = d;
+              best = {entries_[k], w};
+            }
+          }
+        }
+      if (best_d == 0.0) break;
+    }
+    return best;
+  }
+
+ private:
+  std::pair<int, int> cell_of(const Eigen::Vector2d& p) const {
+    return {std::clamp(static_cast<int>(std::floor((p.x() - lo_.x()) / cell_)), 0, nx_ - 1),
+            std::clamp(static_cast<int>(std::floor((p.y() - lo_.y()) / cell_)), 0, ny_ - 1)};
+  }
+  // Distance from p to the triangle (0 inside) and the barycentric weights of its nearest point.
+  double distance(const Eigen::Vector2d& p, const std::array<int32_t, 3>& t, Eigen::Vector3d& w) const {
+    const Eigen::Vector2d a = uv_[t[0]], b = uv_[t[1]], c = uv_[t[2]];
+    const Eigen::Vector2d e0 = b - a, e1 = c - a, q = p - a;
+    const double den = e0.x() * e1.y() - e1.x() * e0.y();
+    if (std::abs(den) > 1e-300) {
+      const double wb = (q.x() * e1.y() - e1.x() * q.y()) / den, wc = (e0.x() * q.y() - q.x() * e0.y()) / den;
+      if (wb >= 0 && wc >= 0 && wb + wc <= 1) {
+        w = {1 - wb - wc, wb, wc};
+        return 0.0;
+      }
+    }
+    double best = INFINITY;
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector2d s = uv_[t[e]], d = uv_[t[(e + 1) % 3]] - s;
+      const double len2 = d.squaredNorm();
+      const double u = len2 > 0 ? std::clamp((p - s).dot(d) / len2, 0.0, 1.0) : 0.0;
+      const double dist = (s + u * d - p).norm();
+      if (dist < best) {
+        best = dist;
+        w.setZero();
+        w[e] = 1 - u;
+        w[(e + 1) % 3] = u;
+      }
+    }
+    return best;
+  }
+
+  const std::vector<Eigen::Vector2d>& uv_;
+  const std::vector<std::array<int32_t, 3>>& tris_;
+  Eigen::Vector2d lo_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<int32_t> offset_, entries_;
+};
 
 }  // namespace
 
@@ -190,32 +292,63 @@ void CreateOperation::construct(Model& model) {
     for (auto& v : pm.vertices) v = c + (v - c) / params_.inflated_size;
   }
 
+  pattern_edge_ = params_.inflated_size > 0 ? h / params_.inflated_size : h;
+  front_id_ = model.pattern.next_patch_id++;
+  back_id_ = model.pattern.next_patch_id++;
+  seam_ids_ = {model.pattern.next_seam_id, model.pattern.next_seam_id + 1};
+  model.pattern.next_seam_id += 2;
+  Sides sides = make_sides(pm);
+  // The flat two-sided mesh in the plane through the world origin facing the viewer; the mesh's own
+  // origin is the stroke's centre, so its float positions stay precise however far away it was drawn.
+  {
+    const Eigen::Vector2d c = bounding_box(silhouette_).center();
+    model.origin = view_.to_world(c.x(), c.y(), 0.0);
+  }
+  std::vector<Eigen::Vector3d> flat(sides.num_vertices3d);
+  for (size_t i = 0; i < pm.vertices.size(); ++i)
+    flat[i] = flat[sides.back_v3[i]] = view_.to_world(pm.vertices[i].x(), pm.vertices[i].y(), 0.0);
+  install(model, std::move(sides), pm, flat);
+  target_ = std::make_unique<PolygonDistance>(std::move(smoothed));
+  iteration_ = 0;
+  align_rot_.setIdentity();
+  align_shift_.setZero();
+  best_mean_ = INFINITY;
+  since_best_ = 0;
+  last_uniform_demand_ = last_uniform_move_ = 0.0;
+  last_rim_.clear();
+  remeshes_ = 0;
+}
+
+CreateOperation::Sides CreateOperation::make_sides(const PlanarMesh& pm) const {
   // Front: the mesh as drawn. Back: its mirror image (u -> -u) with reversed triangles, so both patches
   // read counter-clockwise from the fabric's outside. Rim vertices are shared; back interior vertices
   // get new 3D ids after the front's.
   const int32_t n = static_cast<int32_t>(pm.vertices.size());
-  front_id_ = model.pattern.next_patch_id++;
-  back_id_ = model.pattern.next_patch_id++;
-  Patch front = Patch::from_triangles(front_id_, "front", pm.vertices, pm.triangles,
-                                      [&] { std::vector<int32_t> v(n); std::iota(v.begin(), v.end(), 0); return v; }());
-  const auto loops = front.boundary_loops();
+  Sides s;
+  std::vector<int32_t> front_v3(n);
+  std::iota(front_v3.begin(), front_v3.end(), 0);
+  s.front = Patch::from_triangles(front_id_, "front", pm.vertices, pm.triangles, front_v3);
+  const auto loops = s.front.boundary_loops();
   if (loops.size() != 1)
     throw InputError("the stroke's region falls apart into " + std::to_string(loops.size()) +
                      " outlines at this edge length; draw it wider or set a smaller edge_length");
-  rim_ = loops[0];
-  const std::vector<uint8_t> on_rim = front.boundary_flags();
-
+  s.rim = loops[0];
+  const std::vector<uint8_t> on_rim = s.front.boundary_flags();
   std::vector<Eigen::Vector2d> back_uv(n);
-  std::vector<int32_t> back_v3(n);
-  int32_t next3d = n;
+  s.back_v3.resize(n);
+  s.num_vertices3d = n;
   for (int32_t i = 0; i < n; ++i) {
     back_uv[i] = mirrored(pm.vertices[i]);
-    back_v3[i] = on_rim[i] ? i : next3d++;
+    s.back_v3[i] = on_rim[i] ? i : s.num_vertices3d++;
   }
   std::vector<std::array<int32_t, 3>> back_tris;
   for (const auto& t : pm.triangles) back_tris.push_back({t[0], t[2], t[1]});
-  Patch back = Patch::from_triangles(back_id_, "back", back_uv, back_tris, back_v3);
+  s.back = Patch::from_triangles(back_id_, "back", back_uv, back_tris, s.back_v3);
+  return s;
+}
 
+void CreateOperation::install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world) {
+  rim_ = std::move(sides.rim);
   // Two seams along the rim, split at its highest and lowest points, so each is an open run.
   size_t top = 0, bottom = 0;
   for (size_t k = 0; k < rim_.size(); ++k) {
@@ -231,50 +364,123 @@ void CreateOperation::construct(Model& model) {
     }
     return r;
   };
+  Pattern& pattern = model.pattern;
+  // A remeshed fit step replaces the two patches and their seams in place, under the same ids.
+  std::erase_if(pattern.seams, [&](const Seam& s) { return s.id == seam_ids_[0] || s.id == seam_ids_[1]; });
+  std::erase_if(pattern.patches, [&](const Patch& p) { return p.id == front_id_ || p.id == back_id_; });
+  int which = 0;
   for (auto [from, to] : {std::pair{top, bottom}, std::pair{bottom, top}}) {
     Seam s;
-    s.id = model.pattern.next_seam_id++;
+    s.id = seam_ids_[which++];
     s.kind = SeamKind::Seam;
     s.sides[0] = {front_id_, run(from, to)};
     s.sides[1] = {back_id_, run(from, to)};  // back vertex i sews to front vertex i
-    model.pattern.seams.push_back(std::move(s));
+    pattern.seams.push_back(std::move(s));
   }
-  model.pattern.patches.push_back(std::move(front));
-  model.pattern.patches.push_back(std::move(back));
+  pattern.patches.push_back(std::move(sides.front));
+  pattern.patches.push_back(std::move(sides.back));
 
-  // The flat two-sided mesh in the plane through the world origin facing the viewer; the mesh's own
-  // origin is the stroke's centre, so its float positions stay precise however far away it was drawn.
   SimMesh& m = model.mesh;
-  m.x.assign(next3d, 0.f);
-  m.y.assign(next3d, 0.f);
-  m.z.assign(next3d, 0.f);
-  {
-    const Eigen::Vector2d c = bounding_box(silhouette_).center();
-    model.origin = view_.to_world(c.x(), c.y(), 0.0);
-  }
-  for (int32_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d w = view_.to_world(pm.vertices[i].x(), pm.vertices[i].y(), 0.0);
-    model.set_world(i, w);
-    model.set_world(back_v3[i], w);
-  }
+  m.x.assign(world.size(), 0.f);
+  m.y.assign(world.size(), 0.f);
+  m.z.assign(world.size(), 0.f);
+  for (size_t v = 0; v < world.size(); ++v) model.set_world(static_cast<int32_t>(v), world[v]);
   model.compile();
 
-  relaxer_.emplace(n, pm.triangles, on_rim);
+  const Patch& front = pattern.patch(front_id_);
+  relaxer_.emplace(front.num_vertices(), pm.triangles, front.boundary_flags());
   tri_area0_.clear();
-  for (const auto& t : model.pattern.patch(front_id_).triangles())
+  for (const auto& t : front.triangles())
     tri_area0_.push_back(triangle_area(pm.vertices[t[0]], pm.vertices[t[1]], pm.vertices[t[2]]));
-  {
-    Polyline2 outline;
-    for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
-    rim_spacing_ = arc_length_fractions(outline);
-  }  // the same topology serves the mirrored back patch
-  target_ = std::make_unique<PolygonDistance>(std::move(smoothed));
-  iteration_ = 0;
-  align_rot_.setIdentity();
-  align_shift_.setZero();
-  best_mean_ = INFINITY;
-  since_best_ = 0;
-  last_uniform_demand_ = last_uniform_move_ = 0.0;
+  Polyline2 outline;
+  for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
+  rim_spacing_ = arc_length_fractions(outline);  // the same topology serves the mirrored back patch
+}
+
+void CreateOperation::damp_oscillations(const Polyline2& rim2d, std::vector<double>& step) {
+  // A place whose gap changed sign since the last step was overshot: where the rim answers a move by
+  // more than twice as much (cloth folding over), moving by the whole gap swings it from one side of
+  // the stroke to the other, further each time. Halve the gain there; let it recover where the sign holds.
+  const size_t nr = step.size();
+  const double noise = 0.25 * params_.tolerance_mean * size_;  // sign changes of gaps this small mean nothing
+  std::vector<double> gain(nr, 1.0);
+  if (!last_rim_.empty()) {
+    for (size_t k = 0; k < nr; ++k) {
+      size_t j = 0;
+      double best = INFINITY;
+      for (size_t i = 0; i < last_rim_.size(); ++i) {
+        const double d = (last_rim_[i] - rim2d[k]).squaredNorm();
+        if (d < best) {
+          best = d;
+          j = i;
+        }
+      }
+      const bool flipped = step[k] * last_step_[j] < 0 && std::abs(step[k]) > noise && std::abs(last_step_[j]) > noise;
+      gain[k] = flipped ? 0.5 * last_gain_[j] : std::min(1.0, 1.5 * last_gain_[j]);
+    }
+  }
+  last_rim_ = rim2d;
+  last_step_ = step;
+  last_gain_ = gain;
+  for (size_t k = 0; k < nr; ++k) step[k] *= gain[k];
+}
+
+bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
+                             const std::vector<Eigen::Vector2d>& moved_uv) {
+  // Moves along converging normals overshoot at concave parts and tips: the moved outline may cross
+  // itself or pinch. Take the region it winds around, without the parts too narrow to sew at this
+  // resolution, and space its points as the mesher wants them.
+  for (const auto& p : moved_uv)
+    if (!p.allFinite()) return false;
+  Polyline2 outline = repair_outline(moved_outline, 0.5 * pattern_edge_);
+  if (outline.size() < 3) return false;
+  outline = resample_closed(outline, pattern_edge_, 12);
+  if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_).first < 0.25 * pattern_edge_)
+    return false;
+  const double estimate = 4.0 * signed_area(outline) / (std::sqrt(3.0) * pattern_edge_ * pattern_edge_);
+  const auto budget = static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate + 4.0 * outline.size() + 1000));
+  PlanarMesh pm;
+  Sides sides;
+  try {
+    pm = mesh_polygon(outline, pattern_edge_, budget);
+    sides = make_sides(pm);
+  } catch (const std::length_error&) {
+    return false;
+  } catch (const InputError&) {
+    return false;
+  }
+
+  // Each new vertex starts where the old shape has its place in the old patch (as the step moved it):
+  // the solver restarts next to its new equilibrium, as after a step that kept the triangles.
+  const Patch& old_front = model.pattern.patch(front_id_);
+  const Patch& old_back = model.pattern.patch(back_id_);
+  const auto old_tris = old_front.triangles();
+  const double area_before = old_front.area();
+  const TriangleLocator locator(moved_uv, old_tris, 2.0 * pattern_edge_);
+  std::vector<Eigen::Vector3d> world(sides.num_vertices3d);
+  const int32_t n = static_cast<int32_t>(pm.vertices.size());
+  par::parallel_for(0, n, 1024, [&](const par::Range& r) {
+    for (int32_t i = r.begin(); i != r.end(); ++i) {
+      const auto hit = locator.locate(pm.vertices[i]);
+      const auto& t = old_tris[std::max(hit.triangle, 0)];  // -1 only for a non-finite point
+      Eigen::Vector3d f = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+      for (int c = 0; c < 3; ++c) {
+        f += hit.weights[c] * model.world(old_front.vertex3d(t[c]));
+        b += hit.weights[c] * model.world(old_back.vertex3d(t[c]));  // the back is the front's mirror: same indices
+      }
+      if (sides.back_v3[i] == i) {
+        world[i] = 0.5 * (f + b);  // a rim vertex: both sides meet there
+      } else {
+        world[i] = f;
+        world[sides.back_v3[i]] = b;
+      }
+    }
+  });
+  install(model, std::move(sides), pm, world);
+  const double growth = std::sqrt(std::abs(model.pattern.patch(front_id_).area() / area_before));
+  if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);
+  ++remeshes_;
+  return true;
 }
 
 FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
@@ -363,6 +569,18 @@ FitStatus CreateOperation::fit_step(Model& model) {
     }
   }
   st.error_mean /= static_cast<double>(rim_.size());
+  // The rim may lie on the stroke everywhere and still leave part of it unreached (the tip of a narrow
+  // notch or spike): the largest gap is taken both ways.
+  {
+    const PolygonDistance rim_distance(rim2d);
+    for (const auto& q : target_->polygon()) {
+      const double d = rim_distance.distance(q);
+      if (d > st.error_max) {
+        st.error_max = d;
+        worst_point_ = q;
+      }
+    }
+  }
 
   if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_)
     return finish(st, "");
@@ -398,6 +616,7 @@ FitStatus CreateOperation::fit_step(Model& model) {
     for (size_t k = 0; k < nr; ++k) next[k] = 0.25 * step[(k + nr - 1) % nr] + 0.5 * step[k] + 0.25 * step[(k + 1) % nr];
     step = std::move(next);
   }
+  damp_oscillations(rim2d, step);
   {
     std::vector<Eigen::Vector2d> moved(nr);
     for (size_t k = 0; k < nr; ++k) moved[k] = outline0[k] + step[k] * outward_normal(outline0, k);
@@ -448,6 +667,7 @@ FitStatus CreateOperation::fit_step(Model& model) {
   const auto tris = front.triangles();
   const double reach = 3.0 * model.edge_length;  // outline vertices blamed for a fold this close to it
   std::vector<double> scale(nr, 1.0);
+  std::vector<Eigen::Vector2d> full_outline, full_uv;  // the whole move, for a remeshing step
   constexpr int kHalvingAttempts = 6, kFreezingAttempts = 10, kAttempts = 16;
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
     std::vector<Eigen::Vector2d> outline(nr);
@@ -456,10 +676,10 @@ FitStatus CreateOperation::fit_step(Model& model) {
     for (int e : crossing_edges(outline))
       for (int d = -2; d <= 3; ++d) blame[(e + d + nr) % nr] = 1;  // the crossing edge and two on each side
     std::vector<Eigen::Vector2d> uv = base;
+    for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
+    relaxer_->relax(base, uv);
     bool ok = std::find(blame.begin(), blame.end(), 1) == blame.end();
     if (ok) {
-      for (size_t k = 0; k < nr; ++k) uv[rim_[k]] = outline[k];
-      relaxer_->relax(base, uv);
       for (const auto& t : tris) {
         // A triangle may not fold, nor shrink below min_area_ratio of its meshed area; one just above it
         // may still lose 1% per step (else a tiny move next to it blocks every step), so over the 20
@@ -475,6 +695,20 @@ FitStatus CreateOperation::fit_step(Model& model) {
         for (int32_t v : t)
           if (rim_slot[v] >= 0) blame[rim_slot[v]] = 1;
       }
+    }
+    if (attempt == 0 && full_outline.empty()) {
+      full_outline = outline;
+      full_uv = uv;
+    }
+    if (ok && params_.remesh_below > 0) {
+      // Held back to less than remesh_below of the move: the old triangles cannot follow the outline, so
+      // mesh the whole move's outline afresh instead.
+      double applied = 0.0, asked = 0.0;
+      for (size_t k = 0; k < nr; ++k) {
+        applied += scale[k] * move[k].norm();
+        asked += move[k].norm();
+      }
+      if (applied < params_.remesh_below * asked && remesh(model, full_outline, full_uv)) return st;
     }
     if (ok) {
       // The stuffed shape of a pattern scaled by s is the old shape scaled by s (with the same stress per
@@ -511,7 +745,8 @@ FitStatus CreateOperation::fit_step(Model& model) {
       }
     }
   }
-  // Every move, however small, breaks the patch: stay with the current pattern.
+  // Every move, however small, breaks the patch: mesh the moved outline afresh, or stay with the pattern.
+  if (params_.remesh_below > 0 && remesh(model, full_outline, full_uv)) return st;
   return finish(st, "the outline cannot move further without crossing itself or folding the patch");
 }
 

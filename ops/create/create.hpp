@@ -2,10 +2,12 @@
 // The create operation (paper, section 3.2 "Creating a New Model"): a closed silhouette stroke on an
 // empty canvas becomes two patches (front and back) sewn along the rim, inflated, and then fitted so that
 // the inflated rim, seen in the stroke's view, lies on the stroke.
+#include <array>
 #include <memory>
 #include <optional>
 
 #include "engine/geom/laplacian.hpp"
+#include "engine/geom/mesher.hpp"
 #include "engine/geom/polyline.hpp"
 #include "engine/op/operation.hpp"
 
@@ -23,6 +25,7 @@ struct CreateParams {
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
+  double remesh_below = 0.5;       // a fit step held back to less than this fraction of its move remeshes the patch (0: never)
   double inflated_size = 0.763;    // the pattern is the silhouette / this (a pillow's inflated / cut size); 1: as drawn
 };
 
@@ -41,8 +44,27 @@ class CreateOperation final : public Operation {
   FitStatus fit(Model& model) override;
 
   const Polyline2& silhouette() const { return silhouette_; }
+  int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh
 
  private:
+  // The two patches made from one planar mesh of the front, before they enter the model.
+  struct Sides {
+    Patch front, back;
+    std::vector<int32_t> rim;      // front outline (CCW)
+    std::vector<int32_t> back_v3;  // 3D vertex of each back vertex (the rim's are the front's)
+    int32_t num_vertices3d = 0;
+  };
+  // Throws InputError when the mesh's region has more than one outline.
+  Sides make_sides(const PlanarMesh& pm) const;
+  // Puts the patches and their two rim seams into the model (replacing the old ones, same ids), sets the
+  // 3D positions (world, one per 3D vertex), compiles, and resets the fit's per-mesh state.
+  void install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
+  // A fit step that meshes the moved outline afresh (the old triangles could not follow it); the new mesh
+  // starts from the old shape, read at each new vertex's place in the old patch as the step moved it
+  // (moved_uv: the old front vertices). False, with the model untouched, when the outline cannot be meshed.
+  bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv);
+  // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
+  void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
   // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
   void align_rigidly(Polyline2& rim2d);
   // Moves the mesh by that transform (once, when the fit is done).
@@ -62,6 +84,11 @@ class CreateOperation final : public Operation {
   std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order
   std::optional<LaplacianRelaxer> relaxer_;
   int32_t front_id_ = 0, back_id_ = 1;
+  std::array<int32_t, 2> seam_ids_{0, 1};
+  double pattern_edge_ = 0.0;  // the pattern's edge length as meshed (the stroke's, scaled by the cut-larger factor)
+  int remeshes_ = 0;
+  Polyline2 last_rim_;  // the last step's aligned rim, its smoothed gaps and the gains they were moved by
+  std::vector<double> last_step_, last_gain_;
   int iteration_ = 0;
   double best_mean_ = INFINITY;
   int since_best_ = 0;

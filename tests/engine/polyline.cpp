@@ -1,4 +1,5 @@
 #include "engine/geom/polyline.hpp"
+#include "engine/geom/outline_repair.hpp"
 
 #include <doctest/doctest.h>
 
@@ -91,4 +92,30 @@ TEST_CASE("small loops of a wobbling pen are cut out, large ones kept") {
     eight.emplace_back(5 * std::sin(t), 5 * std::sin(t) * std::cos(t));
   }
   CHECK(plushie::remove_small_loops(eight, 1.0, true).size() == eight.size());
+}
+
+TEST_CASE("a moved outline is repaired into the simple region it winds around, without slivers or cracks") {
+  using plushie::repair_outline;
+  // A 10 x 10 square whose top edge swung past its right one (a swallowtail at a corner): the two
+  // crossing edges make a small loop outside the square.
+  const Polyline2 swallowtail{{0, 0}, {10, 0}, {10, 11}, {11, 10}, {0, 10}};
+  REQUIRE_FALSE(plushie::is_simple_polygon(swallowtail));
+  const Polyline2 fixed = repair_outline(swallowtail, 0.2);
+  REQUIRE(fixed.size() >= 3);
+  CHECK(plushie::is_simple_polygon(fixed));
+  CHECK(plushie::signed_area(fixed) > 0);
+  CHECK(plushie::signed_area(fixed) == doctest::Approx(100.0).epsilon(0.02));
+  // A spike 0.1 wide sticking 5 out of the square is opened away at width 1; a crack 0.1 wide cut 5 into
+  // it is closed; a wider spike (2) stays.
+  const Polyline2 spike{{0, 0}, {10, 0}, {10, 5}, {15, 5}, {15, 5.1}, {10, 5.1}, {10, 10}, {0, 10}};
+  CHECK(plushie::bounding_box(repair_outline(spike, 1.0)).max().x() == doctest::Approx(10.0).epsilon(0.01));
+  const Polyline2 crack{{0, 0}, {10, 0}, {10, 5}, {5, 5}, {5, 5.1}, {10, 5.1}, {10, 10}, {0, 10}};
+  CHECK(plushie::signed_area(repair_outline(crack, 1.0)) == doctest::Approx(100.0).epsilon(0.01));
+  const Polyline2 wide{{0, 0}, {10, 0}, {10, 4}, {15, 4}, {15, 6}, {10, 6}, {10, 10}, {0, 10}};
+  CHECK(plushie::bounding_box(repair_outline(wide, 1.0)).max().x() == doctest::Approx(15.0).epsilon(0.01));
+  // Far from the origin the result keeps its precision; a strip narrower than the width leaves nothing.
+  Polyline2 far = swallowtail;
+  for (auto& p : far) p += Eigen::Vector2d(5000, -7000);
+  CHECK(plushie::signed_area(repair_outline(far, 0.2)) == doctest::Approx(100.0).epsilon(0.02));
+  CHECK(repair_outline({{0, 0}, {10, 0}, {10, 0.1}, {0, 0.1}}, 1.0).empty());
 }

@@ -244,8 +244,36 @@ TEST_CASE("create at 20k vertices converges on the bear: the gaps are smoothed o
   REQUIRE(r.reports.size() == 1);
   CHECK(r.model.mesh.num_vertices() > 15000);
   CHECK(r.reports[0].converged);
-  CHECK(r.reports[0].iterations <= 12);  // measured 9
+  CHECK(r.reports[0].iterations <= 6);  // measured 4 (9 before the remeshing steps and the damping)
   check_pattern_invariants(r.model);
+}
+
+TEST_CASE("a fit step the old triangles cannot follow meshes the patch afresh and keeps the pattern sound") {
+  // remesh_below > 1: every step remeshes, the path fine meshes take (the 200k bear's first steps could
+  // apply 1% to 22% of their move on the old triangles).
+  const Design d = load_design_file(test::source_path("examples/bear.json"));
+  const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$");
+  CreateParams params;
+  params.remesh_below = 1.01;
+  Model m;
+  CreateOperation op(stroke, View{}, params);
+  const OpReport rep = run_operation(m, op, {});
+  CHECK(op.remeshes() >= 2);
+  CHECK(rep.converged);
+  CHECK(rep.error_mean < 0.01 * bounding_box(op.silhouette()).diagonal().norm());
+  check_pattern_invariants(m);
+  // The same two patches and seams, under the same ids; each seam's sides sew the same rim vertices.
+  REQUIRE(m.pattern.patches.size() == 2);
+  REQUIRE(m.pattern.seams.size() == 2);
+  CHECK(m.pattern.patches[0].id + m.pattern.patches[1].id == 1);
+  size_t rim = 0;
+  for (const Seam& s : m.pattern.seams) {
+    CHECK(s.sides[0].vertices.size() == s.sides[1].vertices.size());
+    rim += s.sides[0].vertices.size() - 1;
+  }
+  CHECK(rim == m.pattern.patches[0].boundary_loops()[0].size());
+  CHECK(m.mesh.num_vertices() == m.pattern.num_vertices3d());
+  CHECK(m.mesh.num_vertices() > 1000);
 }
 
 TEST_CASE("a sharp concavity is reported, not looped on") {
