@@ -12,6 +12,7 @@ void SimMesh::build_topology() {
     throw std::logic_error("SimMesh: x, y, z differ in size");
   pinned.assign(nv, 0);
   seam.clear();  // known only to the pattern (Model::compile)
+  face_origin.clear();
 
   // Unique edges: sort directed (min, max, face) records, then merge equal keys.
   struct HalfRec {

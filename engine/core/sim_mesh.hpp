@@ -18,6 +18,9 @@
 //   pinned[v]  1 where the simulation must not move v (positional constraints of later operations)
 //   seam[e]    1 where edge e is sewn (it comes from two patch boundaries, or twice from one for a dart);
 //              set by Model::compile, empty for a mesh built without a pattern
+//   face_origin[f]  after an operation meshed the pattern afresh: the face of the previous topology that
+//              f lies on (-1: none), so a solver can carry its per-face state over; empty otherwise
+//              (build_topology clears it; a solver's reset consumes it)
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -34,6 +37,7 @@ struct SimMesh {
   std::vector<int32_t> color_offset, color_vertex;
   std::vector<uint8_t> pinned;
   std::vector<uint8_t> seam;
+  std::vector<int32_t> face_origin;
 
   int32_t num_vertices() const { return static_cast<int32_t>(x.size()); }
   int32_t num_faces() const { return static_cast<int32_t>(tri.size()); }

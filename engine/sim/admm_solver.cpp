@@ -96,6 +96,7 @@ struct AdmmSolver::Impl {
   HugeVector<double> rhs_out, force_out;
   HugeVector<int32_t> slot;    // per vf_face entry j of vertex v: the offset 9 f + 3 k of v's corner
   std::vector<double> x;       // #V x 3
+  std::vector<std::array<int32_t, 3>> tri;  // the faces x and u were last reset for (to carry u over a remesh)
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
   std::vector<int32_t> free_vertices;
   std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
@@ -127,6 +128,37 @@ struct AdmmSolver::Impl {
       f0[d] = bf[0] * x[3 * t[0] + d] + bf[2] * x[3 * t[1] + d] + bf[4] * x[3 * t[2] + d];
       f1[d] = bf[1] * x[3 * t[0] + d] + bf[3] * x[3 * t[1] + d] + bf[5] * x[3 * t[2] + d];
     }
+  }
+
+  // For each face of a new topology, the map M with u = M F on the face of the old topology it lies on
+  // (9 per face, row-major; zero where it lies on none): the scaled stress as a map of 3D tangent vectors,
+  // so it does not depend on either face's rest frame. u = M F then carries it onto the new face's F.
+  std::vector<double> stress_maps(const std::vector<int32_t>& origin) const {
+    std::vector<double> maps(9 * origin.size(), 0.0);
+    par::parallel_for(0, static_cast<int32_t>(origin.size()), kFaceGrain, [&](const par::Range& r) {
+      for (int32_t f = r.begin(); f != r.end(); ++f) {
+        const int32_t g = origin[f];
+        if (g < 0 || g >= nf) continue;
+        const auto& t = tri[g];
+        const double* bg = &b[6 * static_cast<size_t>(g)];
+        Eigen::Matrix<double, 3, 2> F, U;
+        for (int d = 0; d < 3; ++d) {
+          F(d, 0) = bg[0] * x[3 * t[0] + d] + bg[2] * x[3 * t[1] + d] + bg[4] * x[3 * t[2] + d];
+          F(d, 1) = bg[1] * x[3 * t[0] + d] + bg[3] * x[3 * t[1] + d] + bg[5] * x[3 * t[2] + d];
+          U(d, 0) = u[6 * static_cast<size_t>(g) + d];
+          U(d, 1) = u[6 * static_cast<size_t>(g) + 3 + d];
+        }
+        const Eigen::Matrix2d G = F.transpose() * F;
+        const double det = G(0, 0) * G(1, 1) - G(0, 1) * G(1, 0);
+        if (!(det > 1e-12 * G.trace() * G.trace())) continue;  // a collapsed face carries nothing
+        Eigen::Matrix2d Ginv;
+        Ginv << G(1, 1) / det, -G(0, 1) / det, -G(1, 0) / det, G(0, 0) / det;
+        const Eigen::Matrix3d M = U * Ginv * F.transpose();
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(&maps[9 * static_cast<size_t>(f)]);
+        out = M;
+      }
+    });
+    return maps;
   }
 
   // One pass over faces at the current x: optionally the z and u updates, then each face's corner
@@ -489,7 +521,14 @@ AdmmSolver::~AdmmSolver() = default;
 
 void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   Impl& s = *impl_;
-  const bool same_topology = s.nv == mesh.num_vertices() && s.nf == mesh.num_faces();
+  // After a remesh (mesh.face_origin) the stress carries over to the new faces; without it a warm start
+  // from the old shape rebuilds the stress from nothing (the 60k bear: 370 iterations per step, not 250).
+  std::vector<double> carried;
+  if (warm && mesh.face_origin.size() == mesh.tri.size() && s.tri.size() == static_cast<size_t>(s.nf) &&
+      s.u.size() == 6 * static_cast<size_t>(s.nf) && s.x.size() == 3 * static_cast<size_t>(s.nv))
+    carried = s.stress_maps(mesh.face_origin);
+  const bool same_topology = s.nv == mesh.num_vertices() && s.nf == mesh.num_faces() && mesh.face_origin.empty();
+  mesh.face_origin.clear();
   s.nv = mesh.num_vertices();
   s.nf = mesh.num_faces();
   s.rest.build(mesh);
@@ -512,7 +551,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.smax = 1.0 + params_.stretch_tolerance;
   // Over-relaxation speeds the long way from a flat pattern; from a nearby equilibrium it overshoots
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
-  s.alpha = warm ? 1.0 : params_.over_relaxation;
+  s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
   s.rho = params_.rho_scale * s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);
@@ -587,7 +626,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     }
   });
   if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
-    // Cold start: z = F(x) projected, no stress yet.
+    // Cold start: z = F(x) projected; no stress yet, or the stress carried over a remesh.
     s.z.resize(6 * static_cast<size_t>(s.nf));
     s.u.resize(6 * static_cast<size_t>(s.nf));
     par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
@@ -595,10 +634,20 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
         double f0[3], f1[3];
         s.deformation(mesh, f, f0, f1);
         clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
-        std::fill_n(&s.u[6 * static_cast<size_t>(f)], 6, 0.0);
+        double* uf = &s.u[6 * static_cast<size_t>(f)];
+        if (carried.empty()) {
+          std::fill_n(uf, 6, 0.0);
+          continue;
+        }
+        const double* M = &carried[9 * static_cast<size_t>(f)];
+        for (int d = 0; d < 3; ++d) {
+          uf[d] = M[3 * d] * f0[0] + M[3 * d + 1] * f0[1] + M[3 * d + 2] * f0[2];
+          uf[3 + d] = M[3 * d] * f1[0] + M[3 * d + 1] * f1[1] + M[3 * d + 2] * f1[2];
+        }
       }
     });
   }
+  s.tri = mesh.tri;
   s.face_pass(mesh, false, true);
   s.force_residual = s.gather(mesh, true);
   status_ = {};

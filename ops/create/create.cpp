@@ -476,7 +476,34 @@ bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& m
       }
     }
   });
+  // Each new face lies on the old face under its centroid: the solver carries that face's stress over.
+  auto face_offsets = [&] {
+    std::pair<int32_t, int32_t> at{0, 0};
+    int32_t offset = 0;
+    for (const Patch& p : model.pattern.patches) {
+      if (p.id == front_id_) at.first = offset;
+      if (p.id == back_id_) at.second = offset;
+      offset += p.num_triangles();
+    }
+    return at;
+  };
+  const auto [old_front_at, old_back_at] = face_offsets();
+  std::vector<int32_t> under(pm.triangles.size());
+  par::parallel_for(0, static_cast<int32_t>(pm.triangles.size()), 1024, [&](const par::Range& r) {
+    for (int32_t j = r.begin(); j != r.end(); ++j) {
+      const auto& t = pm.triangles[j];
+      under[j] = locator.locate((pm.vertices[t[0]] + pm.vertices[t[1]] + pm.vertices[t[2]]) / 3.0).triangle;
+    }
+  });
   install(model, std::move(sides), pm, world);
+  const auto [front_at, back_at] = face_offsets();
+  std::vector<int32_t>& origin = model.mesh.face_origin;
+  origin.assign(model.mesh.num_faces(), -1);
+  for (size_t j = 0; j < under.size(); ++j) {
+    if (under[j] < 0) continue;
+    origin[front_at + j] = old_front_at + under[j];
+    origin[back_at + j] = old_back_at + under[j];  // the back's triangles are the front's, mirrored
+  }
   const double growth = std::sqrt(std::abs(model.pattern.patch(front_id_).area() / area_before));
   if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);
   ++remeshes_;

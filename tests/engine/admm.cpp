@@ -174,6 +174,41 @@ TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equil
   CHECK(m.mesh.volume() == doctest::Approx(fresh.mesh.volume()).epsilon(0.005));
 }
 
+TEST_CASE("ADMM carries the stress over a new topology: the stuffed shape's faces renumbered restart at equilibrium") {
+  Model m = test::pillow(5.0, 0.4);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  REQUIRE(s.run(m.mesh, 100000).converged);
+  // The same surface with its faces in reverse order (what a remesh looks like to the solver), each
+  // face's origin the face it was; rest lengths and seams kept.
+  SimMesh renumbered = m.mesh;
+  const int32_t nf = m.mesh.num_faces();
+  std::reverse(renumbered.tri.begin(), renumbered.tri.end());
+  renumbered.build_topology();
+  renumbered.seam.assign(renumbered.num_edges(), 0);
+  for (int32_t e = 0; e < m.mesh.num_edges(); ++e) {
+    const int32_t to = renumbered.find_edge(m.mesh.edge_v0[e], m.mesh.edge_v1[e]);
+    REQUIRE(to >= 0);
+    renumbered.rest[to] = m.mesh.rest[e];
+    renumbered.seam[to] = m.mesh.seam[e];
+  }
+  SimMesh cold = renumbered;
+  renumbered.face_origin.resize(nf);
+  for (int32_t f = 0; f < nf; ++f) renumbered.face_origin[f] = nf - 1 - f;
+  s.reset(renumbered, true);
+  CHECK(renumbered.face_origin.empty());  // consumed
+  const SimStatus carried = s.run(renumbered, 100000);
+  AdmmSolver fresh;
+  fresh.reset(cold);
+  const SimStatus rebuilt = fresh.run(cold, 100000);
+  REQUIRE(carried.converged);
+  REQUIRE(rebuilt.converged);
+  MESSAGE("iterations: " << carried.cycles << " with the stress carried over, " << rebuilt.cycles << " without");
+  CHECK(carried.cycles * 4 < rebuilt.cycles);
+  CHECK(renumbered.volume() == doctest::Approx(m.mesh.volume()).epsilon(0.002));
+  CHECK(cold.volume() == doctest::Approx(m.mesh.volume()).epsilon(0.005));
+}
+
 TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pattern in fewer iterations") {
   Model plain = test::pillow(10.0, 0.88), relaxed = plain;
   AdmmParams one;
