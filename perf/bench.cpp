@@ -70,6 +70,7 @@ int stuffed_table(int max_vertices, const char* only) {
       m.edge_length = sc.edge_length;
       ops::CreateParams as_cut;  // two discs of cut radius 10 cm
       as_cut.inflated_size = 1.0;
+      as_cut.coarse_vertices = 0;  // the flat pillow at the scene's resolution
       ops::CreateOperation op(circle(10.0, 400), View{}, as_cut);
       op.construct(m);
       // The baselines take minutes at 20k and hours at 200k; ADMM runs every scene.
@@ -144,7 +145,9 @@ int main(int argc, char** argv) {
       // Cycle timing on an inflated (not fitted) pillow.
       Model m;
       m.edge_length = sc.edge_length;
-      ops::CreateOperation op(circle(10.0, 400), View{});
+      ops::CreateParams flat;
+      flat.coarse_vertices = 0;  // the pillow at the scene's resolution
+      ops::CreateOperation op(circle(10.0, 400), View{}, flat);
       op.construct(m);
       PaperCycleSolver solver;
       solver.reset(m.mesh);

@@ -23,6 +23,7 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
 }  // namespace
 
 void EnergySolver::reset(SimMesh& mesh, bool /*warm: L-BFGS always resumes from the current shape*/) {
+  mesh.face_origin.clear();  // it keeps no per-face state to carry over a remesh
   rest_.build(mesh);
   double total_area = 0.0;
   for (double a : rest_.area) total_area += a;

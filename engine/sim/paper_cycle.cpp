@@ -17,7 +17,10 @@ namespace plushie {
 
 void PaperCycleSolver::reset(SimMesh& mesh, bool warm) {
   ws_.resize(mesh);
-  if (warm && static_cast<int32_t>(pull_x_.size()) == mesh.num_vertices()) {
+  // The last pulls belong to the vertices of the topology they were made on.
+  const bool same_vertices = mesh.face_origin.empty() && static_cast<int32_t>(pull_x_.size()) == mesh.num_vertices();
+  mesh.face_origin.clear();
+  if (warm && same_vertices) {
     for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
       if (mesh.pinned[v]) continue;
       mesh.x[v] += pull_x_[v];

@@ -273,7 +273,23 @@ void CreateOperation::construct(Model& model) {
                        std::to_string(budget) + " vertices (it has very narrow parts); draw it wider or set a smaller edge_length");
     }
   };
-  PlanarMesh pm = mesh_at(h);
+  // A fine model fits its outline first on a coarse mesh, where a fit step costs milliseconds, and then
+  // once or twice at its own edge length (refine()); a stroke the coarse mesh cannot follow (a part
+  // narrower than its edge) is fitted at the fine edge length from the start.
+  const double fine_h = h;
+  PlanarMesh pm;
+  if (model.edge_length > 0 && params_.coarse_vertices > 0 && estimate(h) > 2.0 * params_.coarse_vertices) {
+    const double coarse_h = std::sqrt(4.0 * area / (std::sqrt(3.0) * params_.coarse_vertices));
+    try {
+      pm = mesh_at(coarse_h);
+      h = coarse_h;
+    } catch (const InputError&) {
+      pm = mesh_at(h);
+    }
+  } else {
+    pm = mesh_at(h);
+  }
+  if (h != fine_h) smoothed = smoothed_at(fine_h);  // the fit's target: the stroke as the fine cloth can follow it
   if (model.edge_length <= 0) {
     // The mesher's edges come out shorter than its bound: correct once from the count it produced.
     const double n3 = 2.0 * pm.vertices.size() - per / h;
@@ -293,6 +309,7 @@ void CreateOperation::construct(Model& model) {
   }
 
   pattern_edge_ = params_.inflated_size > 0 ? h / params_.inflated_size : h;
+  fine_pattern_edge_ = pattern_edge_ * model.edge_length / h;
   front_id_ = model.pattern.next_patch_id++;
   back_id_ = model.pattern.next_patch_id++;
   seam_ids_ = {model.pattern.next_seam_id, model.pattern.next_seam_id + 1};
@@ -388,7 +405,7 @@ void CreateOperation::install(Model& model, Sides sides, const PlanarMesh& pm, c
   model.compile();
 
   const Patch& front = pattern.patch(front_id_);
-  relaxer_.emplace(front.num_vertices(), pm.triangles, front.boundary_flags());
+  relaxer_.reset();  // factored when a step first moves this mesh's outline (a refined mesh may need none)
   tri_area0_.clear();
   for (const auto& t : front.triangles())
     tri_area0_.push_back(triangle_area(pm.vertices[t[0]], pm.vertices[t[1]], pm.vertices[t[2]]));
@@ -423,6 +440,34 @@ void CreateOperation::damp_oscillations(const Polyline2& rim2d, std::vector<doub
   last_step_ = step;
   last_gain_ = gain;
   for (size_t k = 0; k < nr; ++k) step[k] *= gain[k];
+}
+
+FitStatus CreateOperation::refine(Model& model, FitStatus st) {
+  // The coarse outline's corners would show as kinks on the fine mesh: low-pass it at the coarse spacing
+  // (Gaussian, sigma about half of it) over points at the fine spacing.
+  const Patch& front = model.pattern.patch(front_id_);
+  const std::vector<Eigen::Vector2d> uv = front.all_uv();
+  Polyline2 outline;
+  for (int32_t v : rim_) outline.push_back(uv[v]);
+  const double ratio = pattern_edge_ / fine_pattern_edge_;
+  Polyline2 dense = resample_closed(outline, fine_pattern_edge_, 12);
+  const int passes = std::clamp(static_cast<int>(std::lround(0.5 * ratio * ratio)), 1, 400);
+  for (int pass = 0; pass < passes; ++pass) dense = smooth_closed(dense, 1.0);
+  if (!is_simple_polygon(dense)) dense = outline;
+  const double coarse_edge = pattern_edge_;
+  pattern_edge_ = fine_pattern_edge_;
+  if (!remesh(model, dense, uv)) {
+    pattern_edge_ = coarse_edge;
+    return finish(st, "the fitted outline could not be meshed at the design's edge length");
+  }
+  // A new fit at the fine level: its own iteration count, stall test and gains.
+  iteration_ = 0;
+  best_mean_ = INFINITY;
+  since_best_ = 0;
+  last_uniform_demand_ = last_uniform_move_ = 0.0;
+  last_rim_.clear();
+  st.note = "refined to the design's edge length";
+  return st;
 }
 
 bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
@@ -609,15 +654,17 @@ FitStatus CreateOperation::fit_step(Model& model) {
     }
   }
 
-  if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_)
-    return finish(st, "");
+  // The coarse level's end, whatever the reason, is where the fine level starts.
+  const bool coarse = pattern_edge_ > fine_pattern_edge_ * (1.0 + 1e-9);
+  auto end = [&](const std::string& why) { return coarse ? refine(model, st) : finish(st, why); };
+  if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_) return end("");
   if (st.error_mean < best_mean_ * 0.98) {
     best_mean_ = st.error_mean;
     since_best_ = 0;
   } else if (++since_best_ >= params_.stall_iterations) {
-    return finish(st, "the fit stopped improving");
+    return end("the fit stopped improving");
   }
-  if (iteration_ >= params_.max_iterations) return finish(st, "the fit reached its iteration limit");
+  if (iteration_ >= params_.max_iterations) return end("the fit reached its iteration limit");
 
   // Move each outline vertex along its outward normal by its gap (smoothing the moved outline every few
   // iterations). Where a move would make the outline cross itself or fold a triangle, halve the moves of
@@ -692,6 +739,7 @@ FitStatus CreateOperation::fit_step(Model& model) {
   std::vector<int32_t> rim_slot(front.num_vertices(), -1);
   for (size_t k = 0; k < nr; ++k) rim_slot[rim_[k]] = static_cast<int32_t>(k);
   const auto tris = front.triangles();
+  if (!relaxer_) relaxer_.emplace(front.num_vertices(), tris, front.boundary_flags());
   const double reach = 3.0 * model.edge_length;  // outline vertices blamed for a fold this close to it
   std::vector<double> scale(nr, 1.0);
   std::vector<Eigen::Vector2d> full_outline, full_uv;  // the whole move, for a remeshing step

@@ -25,6 +25,7 @@ struct CreateParams {
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
+  int coarse_vertices = 3000;     // a design finer than 3 x this fits on a mesh of about this many vertices first (0: never)
   double remesh_below = 0.5;       // a fit step held back to less than this fraction of its move remeshes the patch (0: never)
   double inflated_size = 0.763;    // the pattern is the silhouette / this (a pillow's inflated / cut size); 1: as drawn
 };
@@ -62,6 +63,8 @@ class CreateOperation final : public Operation {
   // A fit step that meshes the moved outline afresh (the old triangles could not follow it); the new mesh
   // starts from the old shape, read at each new vertex's place in the old patch as the step moved it
   // (moved_uv: the old front vertices). False, with the model untouched, when the outline cannot be meshed.
+  // Ends the coarse level: meshes the fitted outline at the design's edge length, and the fit goes on there.
+  FitStatus refine(Model& model, FitStatus st);
   bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv);
   // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
   void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
@@ -85,7 +88,8 @@ class CreateOperation final : public Operation {
   std::optional<LaplacianRelaxer> relaxer_;
   int32_t front_id_ = 0, back_id_ = 1;
   std::array<int32_t, 2> seam_ids_{0, 1};
-  double pattern_edge_ = 0.0;  // the pattern's edge length as meshed (the stroke's, scaled by the cut-larger factor)
+  double pattern_edge_ = 0.0;       // the edge length the pattern is meshed at now (coarse, then fine)
+  double fine_pattern_edge_ = 0.0;  // ... and at the design's edge_length
   int remeshes_ = 0;
   Polyline2 last_rim_;  // the last step's aligned rim, its smoothed gaps and the gains they were moved by
   std::vector<double> last_step_, last_gain_;

@@ -233,19 +233,55 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
   }
 }
 
-TEST_CASE("create at 20k vertices converges on the bear: the gaps are smoothed over a length, not a count of points" *
+TEST_CASE("create at 20k vertices converges on the bear, fitted at 20k or first on a coarse mesh" *
           doctest::skip(kSanitized)) {
-  // With two (1/4, 1/2, 1/4) passes whatever the resolution the gaps stayed rough at the scale of an edge:
-  // 16 fit steps here (and cut as drawn the fit stalled at a mean gap of 1.4 cm).
+  // At 20k vertices the fit's steps at the ears fold the old triangles: those steps remesh the patch, and
+  // where the rim swings across the stroke (cloth folding over) the moves are damped. Before both, and
+  // with the gaps smoothed over a count of points rather than a length, it took 9 to 16 steps or stalled.
   Design d = load_design_file(test::source_path("examples/bear.json"));
-  d.edge_length = 0.27;
-  const auto registry = ops::default_registry();
-  const Replay r = replay_design(d, registry, {});
-  REQUIRE(r.reports.size() == 1);
-  CHECK(r.model.mesh.num_vertices() > 15000);
-  CHECK(r.reports[0].converged);
-  CHECK(r.reports[0].iterations <= 6);  // measured 4 (9 before the remeshing steps and the damping)
-  check_pattern_invariants(r.model);
+  const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$");
+  const double size = bounding_box(stroke).diagonal().norm();
+  CreateParams params;
+  int most_steps = 0;
+  SUBCASE("at the design's edge length from the start") {
+    params.coarse_vertices = 0;
+    most_steps = 6;  // measured 4
+  }
+  SUBCASE("first on a coarse mesh, then refined") { most_steps = 9; }  // measured 5 + 2
+  CAPTURE(params.coarse_vertices);
+  Model m;
+  m.edge_length = 0.27;
+  CreateOperation op(stroke, View{}, params);
+  const OpReport rep = run_operation(m, op, {});
+  CHECK(m.mesh.num_vertices() > 15000);
+  CHECK(rep.converged);
+  CHECK(rep.iterations <= most_steps);
+  CHECK(rep.error_mean < 0.003 * size);
+  CHECK(op.remeshes() >= 1);
+  check_pattern_invariants(m);
+}
+
+TEST_CASE("a fine design fits first on a coarse mesh and ends at its own edge length") {
+  CreateParams params;
+  params.coarse_vertices = 300;  // the default (3000) in miniature: a 2,000-vertex design fits at about 700 first
+  CreateOperation op(test::circle(10.0, 200), View{}, params);
+  Model m;
+  m.edge_length = 0.6;
+  const OpReport rep = run_operation(m, op, {});
+  CHECK(rep.converged);
+  CHECK(rep.iterations >= 2);    // at least one coarse step and one at the design's resolution
+  CHECK(op.remeshes() == 1);     // the refinement
+  CHECK(m.edge_length == 0.6);
+  CHECK(m.mesh.num_vertices() > 1500);
+  // The pattern's edges are the design's, scaled by the cut-larger factor (1 / 0.763), not the coarse ones.
+  const Patch& front = m.pattern.patches[0];
+  double sum = 0;
+  int count = 0;
+  for (const auto& t : front.triangles())
+    for (int k = 0; k < 3; ++k, ++count) sum += (front.uv(t[k]) - front.uv(t[(k + 1) % 3])).norm();
+  CHECK(sum / count < 0.6 / 0.763);
+  CHECK(sum / count > 0.4 / 0.763);
+  check_pattern_invariants(m);
 }
 
 TEST_CASE("a fit step the old triangles cannot follow meshes the patch afresh and keeps the pattern sound") {
@@ -255,9 +291,13 @@ TEST_CASE("a fit step the old triangles cannot follow meshes the patch afresh an
   const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$");
   CreateParams params;
   params.remesh_below = 1.01;
+  RunOptions options;
+  SUBCASE("ADMM") {}
+  SUBCASE("the paper's cycle") { options.solver = SolverKind::PaperCycle; }
+  CAPTURE(static_cast<int>(options.solver));
   Model m;
   CreateOperation op(stroke, View{}, params);
-  const OpReport rep = run_operation(m, op, {});
+  const OpReport rep = run_operation(m, op, options);
   CHECK(op.remeshes() >= 2);
   CHECK(rep.converged);
   CHECK(rep.error_mean < 0.01 * bounding_box(op.silhouette()).diagonal().norm());

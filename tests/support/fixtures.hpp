@@ -31,6 +31,7 @@ inline Model pillow(double radius, double edge_length) {
   m.edge_length = edge_length;
   ops::CreateParams as_cut;
   as_cut.inflated_size = 1.0;
+  as_cut.coarse_vertices = 0;  // the flat pillow at the asked resolution, not create's coarse first fit
   ops::CreateOperation op(circle(radius, 64), View{}, as_cut);
   op.construct(m);
   return m;
