@@ -14,6 +14,11 @@
 // Time from the flat pattern to the stuffed shape (no fitting), with each solver: the paper's cycle with
 // its projection and one-level L-BFGS on the tension field (the baselines, on scenes up to N vertices,
 // default 25,000), and ADMM with the hard per-triangle limit (every scene). --solver NAME runs one only.
+//
+//   plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084]
+//
+// The design's first op (a create) at each edge length: vertices, wall time, fit steps, the steps that
+// meshed the patch afresh (the refinement from the coarse level is one), solver iterations, and the fit.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -29,6 +34,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/error.hpp"
+#include "engine/io/design.hpp"
+#include "engine/op/params.hpp"
 #include "engine/op/runner.hpp"
 #include "engine/sim/admm_solver.hpp"
 #include "engine/sim/energy_solver.hpp"
@@ -107,8 +115,45 @@ int stuffed_table(int max_vertices, const char* only) {
   return 0;
 }
 
+int create_table(const char* path, const std::vector<double>& edges) {
+  const Design d = load_design_file(path);
+  if (d.ops.empty()) throw InputError(std::string(path) + ": no ops");
+  const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$.ops[0]");
+  const View view = params::read_view(d.ops[0], "$.ops[0]");
+  std::printf("%-8s %8s %10s %5s %8s %8s %10s %9s %9s\n", "edge cm", "vertices", "ms", "fits", "remeshes", "cycles",
+              "converged", "mean cm", "max cm");
+  for (double e : edges) {
+    Model m;
+    m.edge_length = e;
+    ops::CreateOperation op(stroke, view);
+    const auto t0 = Clock::now();
+    const OpReport rep = run_operation(m, op, {});
+    std::printf("%-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", e, m.mesh.num_vertices(), ms_since(t0),
+                rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles), rep.converged ? "yes" : "no",
+                rep.error_mean, rep.error_max);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (!std::strcmp(argv[i], "--create")) {
+      std::vector<double> edges = {0.27, 0.15, 0.084};
+      for (int j = 1; j + 1 < argc; ++j)
+        if (!std::strcmp(argv[j], "--edge-lengths")) {
+          edges.clear();
+          for (char* tok = std::strtok(argv[j + 1], ","); tok; tok = std::strtok(nullptr, ",")) edges.push_back(std::atof(tok));
+        }
+      try {
+        return create_table(argv[i + 1], edges);
+      } catch (const InputError& e) {
+        std::fprintf(stderr, "plushie_bench: %s\n", e.what());
+        return 2;
+      }
+    }
+  }
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--stuffed")) {
       int max_vertices = 25000;
