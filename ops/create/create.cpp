@@ -822,7 +822,7 @@ FitStatus CreateOperation::fit_step(Model& model) {
   }
   // Every move, however small, breaks the patch: mesh the moved outline afresh, or stay with the pattern.
   if (params_.remesh_below > 0 && remesh(model, full_outline, full_uv)) return st;
-  return finish(st, "the outline cannot move further without crossing itself or folding the patch");
+  return end("the outline cannot move further without crossing itself or folding the patch");
 }
 
 void register_create(OperationRegistry& registry) {

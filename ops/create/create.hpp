@@ -25,7 +25,9 @@ struct CreateParams {
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
-  int coarse_vertices = 3000;     // a design finer than 3 x this fits on a mesh of about this many vertices first (0: never)
+  // A design whose vertex estimate from its area (2 A / (sqrt(3) / 2 h^2) per side; the mesher makes
+  // about 2.2 x as many) exceeds 2 x this fits first on a mesh estimated at this many (0: never).
+  int coarse_vertices = 3000;
   double remesh_below = 0.5;       // a fit step held back to less than this fraction of its move remeshes the patch (0: never)
   double inflated_size = 0.763;    // the pattern is the silhouette / this (a pillow's inflated / cut size); 1: as drawn
 };

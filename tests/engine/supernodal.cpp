@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "engine/core/cholmod_threads.hpp"
 #include "engine/sim/supernodal_solve.hpp"
 #include "support/fixtures.hpp"
 
@@ -47,7 +48,12 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     const Model m = test::pillow(10.0, edge);
     const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
     Cholesky chol;
-    chol.compute(K);
+    {
+      // Serial OpenMP inside CHOLMOD, as in the engine (its parallel regions, uninstrumented, would be
+      // reported by ThreadSanitizer and take minutes there).
+      const CholmodGuard guard;
+      chol.compute(K);
+    }
     REQUIRE(chol.info() == Eigen::Success);
     SupernodalSolve sub;
     REQUIRE(sub.analyze(chol.factor()));
@@ -57,7 +63,10 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     std::uniform_real_distribution<double> uni(-1.0, 1.0);
     Eigen::MatrixXd b(K.rows(), 3);
     for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = uni(rng);
-    const Eigen::MatrixXd reference = chol.solve(b);
+    const Eigen::MatrixXd reference = [&] {
+      const CholmodGuard guard;
+      return Eigen::MatrixXd(chol.solve(b));
+    }();
     Eigen::MatrixXd x1(K.rows(), 3), x2(K.rows(), 3);
     tbb::task_arena(1).execute([&] { sub.solve(chol.factor(), b.data(), x1.data()); });
     tbb::task_arena(2).execute([&] { sub.solve(chol.factor(), b.data(), x2.data()); });
