@@ -2,11 +2,12 @@
 
 #include <SuiteSparse_config.h>
 #include <dlfcn.h>
-#include <sys/mman.h>
 
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+
+#include "engine/core/huge_pages.hpp"
 
 namespace plushie {
 
@@ -30,15 +31,7 @@ void keep_openmp_serial_on_this_thread() {
 // CHOLMOD's factor of a 200k-vertex pattern is over 100 MB, allocated afresh at each analysis: on 4 KiB
 // pages its first touch costs a page fault per page (see huge_pages.hpp). Its large blocks come from
 // huge pages instead; free() releases both kinds.
-constexpr size_t kHugePage = size_t{2} << 20;
-
-void* huge_malloc(size_t bytes) {
-  if (bytes < kHugePage) return std::malloc(bytes);
-  const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-  void* p = std::aligned_alloc(kHugePage, rounded);
-  if (p) madvise(p, rounded, MADV_HUGEPAGE);
-  return p;
-}
+void* huge_malloc(size_t bytes) { return bytes < kHugePage ? std::malloc(bytes) : allocate_huge(bytes); }
 
 void* huge_calloc(size_t count, size_t size) {
   if (size != 0 && count > static_cast<size_t>(-1) / size) return nullptr;

@@ -2,8 +2,8 @@
 // Storage for the solvers' large per-face and per-factor arrays (tens of megabytes at 200k vertices),
 // backed by transparent huge pages where the kernel offers them on request (madvise mode): the first
 // touch of a fresh 4 KiB page is a page fault, and on virtual machines like the project's measuring ones
-// those faults cost as much as the arithmetic that fills the array (about 3 ms per MB measured; docs/performance.md).
-// Smaller arrays come from the ordinary allocator.
+// those faults cost as much as the arithmetic that fills the array (about 3 ms per MB measured;
+// docs/solver.md, "Memory"). Smaller arrays come from the ordinary allocator.
 #include <sys/mman.h>
 
 #include <cstddef>
@@ -14,10 +14,20 @@
 
 namespace plushie {
 
+inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+// At least `bytes` (rounded up to whole huge pages) on 2 MiB-aligned memory marked for huge pages, or
+// nullptr when there is none; std::free releases it.
+inline void* allocate_huge(std::size_t bytes) {
+  const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, rounded);
+  if (p) madvise(p, rounded, MADV_HUGEPAGE);  // a hint: without huge pages the memory works as usual
+  return p;
+}
+
 template <class T>
 struct HugePageAllocator {
   using value_type = T;
-  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
   HugePageAllocator() = default;
   template <class U>
@@ -27,10 +37,8 @@ struct HugePageAllocator {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHugePage) return std::allocator<T>().allocate(n);
-    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-    void* p = std::aligned_alloc(kHugePage, rounded);
+    void* p = allocate_huge(bytes);
     if (!p) throw std::bad_alloc();
-    madvise(p, rounded, MADV_HUGEPAGE);  // a hint: without huge pages the memory works as usual
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) noexcept {

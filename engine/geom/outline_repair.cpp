@@ -35,6 +35,8 @@ ClipperLib::Paths offset(const ClipperLib::Paths& in, double delta, double arc_t
 
 Polyline2 repair_outline(const Polyline2& moved, double width) {
   if (moved.size() < 3) return {};
+  for (const auto& p : moved)
+    if (!p.allFinite()) return {};
   const double size = bounding_box(moved).diagonal().norm();
   if (!(size > 0) || !std::isfinite(size)) return {};
   const Frame frame{moved.front(), 1e6 / size};

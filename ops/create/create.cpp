@@ -160,8 +160,9 @@ class TriangleLocator {
 
  private:
   std::pair<int, int> cell_of(const Eigen::Vector2d& p) const {
-    return {std::clamp(static_cast<int>(std::floor((p.x() - lo_.x()) / cell_)), 0, nx_ - 1),
-            std::clamp(static_cast<int>(std::floor((p.y() - lo_.y()) / cell_)), 0, ny_ - 1)};
+    // Clamped before the conversion: a point far outside the box must not overflow an int.
+    return {static_cast<int>(std::clamp(std::floor((p.x() - lo_.x()) / cell_), 0.0, double(nx_ - 1))),
+            static_cast<int>(std::clamp(std::floor((p.y() - lo_.y()) / cell_), 0.0, double(ny_ - 1)))};
   }
   // Distance from p to the triangle (0 inside) and the barycentric weights of its nearest point.
   double distance(const Eigen::Vector2d& p, const std::array<int32_t, 3>& t, Eigen::Vector3d& w) const {
@@ -488,9 +489,14 @@ FitStatus CreateOperation::refine(Model& model, FitStatus st) {
   if (!is_simple_polygon(dense)) dense = outline;
   const double coarse_edge = pattern_edge_;
   pattern_edge_ = fine_pattern_edge_;
-  if (!remesh(model, dense, uv)) {
+  if (!remesh(model, dense, uv, true)) {
+    // The model stays at the coarse resolution, not the design's: never a converged result.
     pattern_edge_ = coarse_edge;
-    return finish(st, "the fitted outline could not be meshed at the design's edge length");
+    FitStatus failed = finish(st, "the fitted outline could not be meshed at the design's edge length");
+    failed.converged = false;
+    failed.note = "the fitted outline could not be meshed at the design's edge length " +
+                  std::to_string(model.edge_length) + " cm; the model is the coarse one";
+    return failed;
   }
   // A new fit at the fine level: its own iteration count, stall test and gains.
   iteration_ = 0;
@@ -503,28 +509,27 @@ FitStatus CreateOperation::refine(Model& model, FitStatus st) {
 }
 
 bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
-                             const std::vector<Eigen::Vector2d>& moved_uv) {
+                             const std::vector<Eigen::Vector2d>& moved_uv, bool from_coarser) {
   // Moves along converging normals overshoot at concave parts and tips: the moved outline may cross
   // itself or pinch. Take the region it winds around, without the parts too narrow to sew at this
   // resolution, and space its points as the mesher wants them.
   for (const auto& p : moved_uv)
     if (!p.allFinite()) return false;
-  Polyline2 outline = repair_outline(moved_outline, 0.5 * pattern_edge_);
-  if (outline.size() < 3) return false;
-  outline = resample_closed(outline, pattern_edge_, 12);
-  if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_).first < 0.25 * pattern_edge_)
-    return false;
-  const double estimate = 4.0 * signed_area(outline) / (std::sqrt(3.0) * pattern_edge_ * pattern_edge_);
-  const auto budget = static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate + 4.0 * outline.size() + 1000));
   PlanarMesh pm;
   Sides sides;
   try {
+    Polyline2 outline = repair_outline(moved_outline, 0.5 * pattern_edge_);
+    if (outline.size() < 3) return false;
+    outline = resample_closed(outline, pattern_edge_, 12);
+    if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_).first < 0.25 * pattern_edge_)
+      return false;
+    const double estimate = 4.0 * signed_area(outline) / (std::sqrt(3.0) * pattern_edge_ * pattern_edge_);
+    const auto budget =
+        static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate + 4.0 * outline.size() + 1000));
     pm = mesh_polygon(outline, pattern_edge_, budget);
     sides = make_sides(pm);
-  } catch (const std::length_error&) {
-    return false;
-  } catch (const InputError&) {
-    return false;
+  } catch (const std::exception&) {
+    return false;  // Clipper, the mesher (its budget, CGAL's own checks) or a region in two parts
   }
 
   // Each new vertex starts where the old shape has its place in the old patch (as the step moved it):
@@ -583,7 +588,7 @@ bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& m
   }
   const double growth = std::sqrt(std::abs(model.pattern.patch(front_id_).area() / area_before));
   if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);
-  if (old_tris.size() * 2 < pm.triangles.size()) {
+  if (from_coarser) {
     // Refined from a coarser mesh: the shape read off it is flat on each coarse triangle, and pressure on a
     // flat facet is balanced by nothing. Diffuse the facets away over about their width (the 200k disc's
     // fine equilibrium: 120 iterations instead of 148; the bear's 184 instead of 208).
@@ -758,8 +763,9 @@ FitStatus CreateOperation::fit_step(Model& model) {
     const double asked = den > 0 ? std::clamp(1.0 + num / den, 0.5, 2.0) : 1.0;
     // The silhouette follows the uniform part only in part (a pillow's by about 0.76): the first step shows
     // how much (the growth it asked for, against what the second still asks), and the second asks that
-    // much more, at most 1 / 0.6 x, and not after an overshoot. Only once: later steps are dominated by
-    // local parts (ears, fins), where a gain measured on the whole outline overshoots.
+    // much more, at most 1 / 0.6 x, and not after an overshoot. Only once per level (the fine level after
+    // a coarse one asks little growth): later steps are dominated by local parts (ears, fins), where a
+    // gain measured on the whole outline overshoots.
     const double rms = std::sqrt(den / static_cast<double>(nr));
     const double demand = (asked - 1.0) * rms;  // mean radial move, cm
     double grow = asked;
@@ -779,7 +785,8 @@ FitStatus CreateOperation::fit_step(Model& model) {
   for (size_t k = 0; k < nr; ++k) rim_slot[rim_[k]] = static_cast<int32_t>(k);
   const auto tris = front.triangles();
   if (!relaxer_) relaxer_.emplace(front.num_vertices(), tris, front.boundary_flags());
-  const double reach = 3.0 * model.edge_length;  // outline vertices blamed for a fold this close to it
+  // Outline vertices blamed for a fold this close to it: about 2.3 of the mesh's edges (on the coarse level too).
+  const double reach = 3.0 * model.edge_length * pattern_edge_ / fine_pattern_edge_;
   std::vector<double> scale(nr, 1.0);
   std::vector<Eigen::Vector2d> full_outline, full_uv;  // the whole move, for a remeshing step
   constexpr int kHalvingAttempts = 6, kFreezingAttempts = 10, kAttempts = 16;

@@ -25,7 +25,7 @@ struct CreateParams {
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
   double min_area_ratio = 0.1;     // a fit step may not shrink a pattern triangle below this x its meshed area
   int target_vertices = 1500;      // vertices of the model when the design sets no edge_length
-  // A design whose vertex estimate from its area (2 A / (sqrt(3) / 2 h^2) per side; the mesher makes
+  // A design whose vertex estimate from its area (4 A / (sqrt(3) h^2) for both sides; the mesher makes
   // about 2.2 x as many) exceeds 2 x this fits first on a mesh estimated at this many (0: never).
   int coarse_vertices = 3000;
   double remesh_below = 0.5;       // a fit step held back to less than this fraction of its move remeshes the patch (0: never)
@@ -47,7 +47,7 @@ class CreateOperation final : public Operation {
   FitStatus fit(Model& model) override;
 
   const Polyline2& silhouette() const { return silhouette_; }
-  int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh
+  int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh, the refinement included
 
  private:
   // The two patches made from one planar mesh of the front, before they enter the model.
@@ -62,12 +62,14 @@ class CreateOperation final : public Operation {
   // Puts the patches and their two rim seams into the model (replacing the old ones, same ids), sets the
   // 3D positions (world, one per 3D vertex), compiles, and resets the fit's per-mesh state.
   void install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
-  // A fit step that meshes the moved outline afresh (the old triangles could not follow it); the new mesh
-  // starts from the old shape, read at each new vertex's place in the old patch as the step moved it
-  // (moved_uv: the old front vertices). False, with the model untouched, when the outline cannot be meshed.
   // Ends the coarse level: meshes the fitted outline at the design's edge length, and the fit goes on there.
   FitStatus refine(Model& model, FitStatus st);
-  bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv);
+  // A fit step that meshes the moved outline afresh at pattern_edge_ (the old triangles could not follow
+  // it, or refine() asks for finer ones: from_coarser); the new mesh starts from the old shape, read at
+  // each new vertex's place in the old patch as the step moved it (moved_uv: the old front vertices).
+  // False, with the model untouched, when the outline cannot be meshed.
+  bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv,
+              bool from_coarser = false);
   // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
   void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
   // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
