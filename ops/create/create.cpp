@@ -200,6 +200,17 @@ class TriangleLocator {
   std::vector<int32_t> offset_, entries_;
 };
 
+// Vertices of a pillow (front and back) meshed at edge length `edge` over a region of `area`: an
+// equilateral mesh of edge h has about 2 A / (sqrt(3) h^2) vertices per patch.
+double pillow_vertex_estimate(double area, double edge) { return 4.0 * area / (std::sqrt(3.0) * edge * edge); }
+
+// The most vertices the mesher may make for one patch: well above the estimate (it refines near the
+// outline and at narrow parts), never above the engine's limit.
+size_t mesher_budget(double area, double edge, size_t outline_points) {
+  return static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * pillow_vertex_estimate(area, edge) +
+                                                                         4.0 * static_cast<double>(outline_points) + 1000));
+}
+
 }  // namespace
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
@@ -269,7 +280,7 @@ void CreateOperation::construct(Model& model) {
   // Resolution: an equilateral mesh of edge h has about 2 A / (sqrt(3) h^2) vertices per patch.
   double h = model.edge_length;
   if (h <= 0) h = std::sqrt(4.0 * area / (std::sqrt(3.0) * params_.target_vertices));
-  auto estimate = [&](double edge) { return 4.0 * area / (std::sqrt(3.0) * edge * edge); };
+  auto estimate = [&](double edge) { return pillow_vertex_estimate(area, edge); };
   if (estimate(h) > params::kMaxVertices)
     throw InputError("edge_length " + std::to_string(h) + " cm gives about " + std::to_string(int64_t(estimate(h))) +
                      " vertices, more than the limit of " + std::to_string(int64_t(params::kMaxVertices)));
@@ -298,7 +309,7 @@ void CreateOperation::construct(Model& model) {
                        std::to_string(at.x()) + ", " + std::to_string(at.y()) + "), under a quarter of the edge length " +
                        std::to_string(edge) + " cm; draw it wider or set a smaller edge_length");
     }
-    const auto budget = static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate(edge) + 4.0 * outline.size() + 1000));
+    const size_t budget = mesher_budget(area, edge, outline.size());
     try {
       return mesh_polygon(outline, edge, budget);
     } catch (const std::length_error&) {
@@ -523,9 +534,7 @@ bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& m
     outline = resample_closed(outline, pattern_edge_, 12);
     if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_).first < 0.25 * pattern_edge_)
       return false;
-    const double estimate = 4.0 * signed_area(outline) / (std::sqrt(3.0) * pattern_edge_ * pattern_edge_);
-    const auto budget =
-        static_cast<size_t>(std::min<double>(params::kMaxVertices, 4.0 * estimate + 4.0 * outline.size() + 1000));
+    const size_t budget = mesher_budget(signed_area(outline), pattern_edge_, outline.size());
     pm = mesh_polygon(outline, pattern_edge_, budget);
     sides = make_sides(pm);
   } catch (const std::exception&) {
