@@ -9,6 +9,36 @@
 
 namespace plushie {
 
+namespace {
+
+constexpr size_t kMaxTextures = 10000;
+constexpr size_t kMaxImagePath = 4096;
+
+std::map<int32_t, std::string> read_textures(const nlohmann::json& j) {
+  if (!j.is_array()) throw InputError("$.textures: not a list");
+  if (j.size() > kMaxTextures)
+    throw InputError("$.textures: more than " + std::to_string(kMaxTextures) + " entries");
+  std::map<int32_t, std::string> out;
+  for (size_t k = 0; k < j.size(); ++k) {
+    const auto& e = j[k];
+    const std::string p = "$.textures[" + std::to_string(k) + "]";
+    if (!e.is_object()) throw InputError(p + ": not an object");
+    params::check_fields(e, {"patch", "image"}, p);
+    if (!e.contains("patch") || !e["patch"].is_number_integer()) throw InputError(p + ".patch: missing or not a patch id");
+    const auto id = static_cast<int32_t>(params::read_number(e, "patch", p, 0, 1e6, 0));
+    if (!e.contains("image") || !e["image"].is_string()) throw InputError(p + ".image: missing or not a file name");
+    std::string image = e["image"].get<std::string>();
+    if (image.empty()) throw InputError(p + ".image: empty (a piece without an image has no entry)");
+    if (image.size() > kMaxImagePath) throw InputError(p + ".image: longer than " + std::to_string(kMaxImagePath) + " characters");
+    if (image.find('\0') != std::string::npos) throw InputError(p + ".image: contains a NUL character");
+    if (!out.emplace(id, std::move(image)).second)
+      throw InputError(p + ".patch: patch " + std::to_string(id) + " has two images");
+  }
+  return out;
+}
+
+}  // namespace
+
 Design parse_design(std::string_view text) {
   if (text.size() > params::kMaxFileBytes) throw InputError("the file is larger than the limit of 64 MiB");
   nlohmann::json j;
@@ -21,7 +51,7 @@ Design parse_design(std::string_view text) {
     throw InputError("malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   }
   if (!j.is_object()) throw InputError("the design is not a JSON object");
-  params::check_fields(j, {"plushie", "edge_length", "ops", "print"}, "$");
+  params::check_fields(j, {"plushie", "edge_length", "ops", "print", "textures"}, "$");
   auto ver = j.find("plushie");
   if (ver == j.end()) throw InputError("$.plushie: missing (the format version, 1)");
   if (!ver->is_number_integer() || ver->get<int64_t>() != 1)
@@ -29,6 +59,7 @@ Design parse_design(std::string_view text) {
   Design d;
   d.edge_length = params::read_number(j, "edge_length", "$", params::kMinEdgeLength, params::kMaxEdgeLength, 0.0);
   if (auto pr = j.find("print"); pr != j.end()) d.print = *pr;
+  if (auto tx = j.find("textures"); tx != j.end()) d.textures = read_textures(*tx);
   auto ops = j.find("ops");
   if (ops == j.end()) throw InputError("$.ops: missing (a list of operations)");
   if (!ops->is_array()) throw InputError("$.ops: not a list");
@@ -97,6 +128,15 @@ std::string design_text(const Design& design) {
   for (size_t i = 0; i < design.ops.size(); ++i) out += (i ? ",\n    " : "\n    ") + design.ops[i].dump();
   out += "\n  ]";
   if (!design.print.is_null()) out += ",\n  \"print\": " + design.print.dump();
+  if (!design.textures.empty()) {
+    out += ",\n  \"textures\": [";
+    bool first = true;
+    for (const auto& [id, image] : design.textures) {
+      out += (first ? "\n    " : ",\n    ") + nlohmann::json{{"patch", id}, {"image", image}}.dump();
+      first = false;
+    }
+    out += "\n  ]";
+  }
   out += "\n}\n";
   return out;
 }

@@ -1,7 +1,9 @@
 #pragma once
 // The design file (shared/interface.md, the outside contract):
-//   {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ], "print": {...} (optional)}.
+//   {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ], "print": {...} (optional),
+//    "textures": [ {"patch": id, "image": path}, ... ] (optional)}.
 // parse_design checks the envelope; each op's own fields are checked by its plugin when it is built.
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -17,6 +19,9 @@ struct Design {
   double edge_length = 0.0;  // 0: chosen by the first op
   std::vector<nlohmann::json> ops;
   nlohmann::json print;  // the printable pattern's options (engine/print reads them); null when absent
+  // An image per patch id (the designer's textures, docs/design-file.md "textures"): the path as the
+  // file has it, relative to the design file's folder unless absolute. Replaying ignores it.
+  std::map<int32_t, std::string> textures;
 };
 
 // Throws InputError with a JSON path (or the parser's line and column) for anything malformed.

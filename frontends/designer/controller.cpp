@@ -161,15 +161,20 @@ bool Controller::save(const std::filesystem::path& path) {
   }
 }
 
+std::string image_path(const std::string& typed) {
+  if (typed.empty()) return typed;
+  std::error_code ec;
+  const auto abs = std::filesystem::absolute(typed, ec);
+  return ec ? typed : abs.lexically_normal().string();
+}
+
 bool Controller::set_texture(size_t index, const std::string& path) {
   const auto& patches = doc_.model().pattern.patches;
   if (index >= patches.size()) {
     status_ = "texture: there is no piece " + std::to_string(index + 1);
     return false;
   }
-  const int32_t id = patches[index].id;
-  if (path.empty()) piece_texture.erase(id);
-  else piece_texture[id] = path;
+  doc_.set_texture(patches[index].id, path.empty() ? std::string() : image_path(path));
   status_ = path.empty() ? "Texture removed." : "Texture " + path + " on piece " + std::to_string(index + 1) + ".";
   return true;
 }

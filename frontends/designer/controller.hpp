@@ -46,6 +46,9 @@ inline Viewport layout_view3d(int width, int height, double split = 0.62) {
   return {0, kToolbarHeight, static_cast<int>(split * width), std::max(1, height - kToolbarHeight - kStatusHeight)};
 }
 
+// An image path as the document keeps it: absolute, from the current folder when relative.
+std::string image_path(const std::string& typed);
+
 // Which gestures have an operation behind them (an operation that has not landed is shown disabled).
 bool gesture_available(GestureKind kind, const OperationRegistry& registry);
 
@@ -70,9 +73,9 @@ class Controller {
   bool show_help = false;
   bool connectors = false;
   bool show_pages = false;  // the 2D view shows the printable pages instead of the pieces in a row
-  // Texture images chosen for pieces (patch id -> PNG path); display only, drawn by the window.
-  std::map<int32_t, std::string> piece_texture;
-  // Puts an image on piece `index` (0-based, pattern order), or removes it when path is empty.
+  // Puts an image on piece `index` (0-based, pattern order), or removes it when path is empty: an
+  // undoable change of the document (its design's "textures", by patch id), the path made absolute
+  // (image_path) so that it survives a save elsewhere.
   bool set_texture(size_t index, const std::string& path);
   int subdivision = 2;  // display refinement level, 0-3
   GestureKind last_gesture = GestureKind::None;

@@ -26,6 +26,18 @@ void Document::set_print(nlohmann::json print) {
   dirty = true;
 }
 
+void Document::set_texture(int32_t patch, const std::string& image) {
+  auto& textures = state_.design.textures;
+  const auto it = textures.find(patch);
+  if (image.empty() ? it == textures.end() : it != textures.end() && it->second == image) return;  // no change
+  undo_.push_back(state_);
+  redo_.clear();
+  if (image.empty()) textures.erase(patch);
+  else textures[patch] = image;
+  ++revision_;
+  dirty = true;
+}
+
 bool Document::undo() {
   if (undo_.empty()) return false;
   redo_.push_back(std::move(state_));
@@ -78,16 +90,34 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
   }
 }
 
+// The folder a design file's relative image paths start from.
+std::filesystem::path folder_of(const std::filesystem::path& design_path) {
+  std::error_code ec;
+  const auto abs = std::filesystem::absolute(design_path, ec);
+  return (ec ? design_path : abs).parent_path();
+}
+
 }  // namespace
 
 void Document::save(const std::filesystem::path& p) const {
   if (empty()) throw std::runtime_error(p.string() + ": nothing to save yet (draw a model first)");
-  write_atomically(p, design_text(state_.design));
+  Design design = state_.design;
+  const auto folder = folder_of(p);
+  for (auto& [id, image] : design.textures) {
+    const std::filesystem::path img(image);
+    if (!img.is_absolute()) continue;
+    const auto rel = img.lexically_relative(folder);
+    if (!rel.empty()) image = rel.string();
+  }
+  write_atomically(p, design_text(design));
 }
 
 DocState open_design(const std::filesystem::path& path, const OperationRegistry& registry, const RunOptions& options) {
   try {
-    const Design d = load_design_file(path.string());
+    Design d = load_design_file(path.string());
+    const auto folder = folder_of(path);
+    for (auto& [id, image] : d.textures)
+      if (const std::filesystem::path img(image); img.is_relative()) image = (folder / img).lexically_normal().string();
     Replay r = replay_design(d, registry, options);
     return {d, std::move(r.model), std::move(r.reports)};
   } catch (const InputError& e) {

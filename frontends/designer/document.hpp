@@ -32,6 +32,9 @@ class Document {
   // The design's printable-pattern options (its "print" object, docs/design-file.md), as an undoable
   // change; the caller has checked them.
   void set_print(nlohmann::json print);
+  // Puts an image on a patch (an absolute path), or takes it off (empty), as an undoable change saved
+  // in the design file ("textures", docs/design-file.md).
+  void set_texture(int32_t patch, const std::string& image);
   bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
   bool undo();
@@ -42,8 +45,8 @@ class Document {
   // Replaces everything (open, recovery); clears the history.
   void replace(DocState state);
 
-  // Writes the design file beside `path` and renames it into place. Throws std::runtime_error naming
-  // the path; the file on disk is then as it was.
+  // Writes the design file beside `path` and renames it into place, the textures' paths relative to
+  // its folder. Throws std::runtime_error naming the path; the file on disk is then as it was.
   void save(const std::filesystem::path& path) const;
 
   std::filesystem::path path;  // where save writes by default; empty until saved or opened
@@ -55,7 +58,8 @@ class Document {
   uint64_t revision_ = 0;
 };
 
-// Loads a design file and replays it. Throws InputError (with the file's name) or NumericalError.
+// Loads a design file and replays it; the textures' relative paths become absolute (from the file's
+// folder). Throws InputError (with the file's name) or NumericalError.
 DocState open_design(const std::filesystem::path& path, const OperationRegistry& registry, const RunOptions& options);
 
 // The recovery file: the design written after every change, removed on a clean exit, offered at the

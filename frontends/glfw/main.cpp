@@ -282,8 +282,9 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
     const uint32_t scale = 1u << (2 * shown->level);
     for (const Patch& p : doc_model.pattern.patches) {
       const uint32_t count = static_cast<uint32_t>(p.triangles().size()) * scale;
-      auto it = a.ctl.piece_texture.find(p.id);
-      const unsigned tex = it == a.ctl.piece_texture.end() ? 0 : texture_for(a, it->second);
+      const auto& images = a.doc.state().design.textures;
+      auto it = images.find(p.id);
+      const unsigned tex = it == images.end() ? 0 : texture_for(a, it->second);
       if (tex) {
         gui::TexturedRange r;
         r.first_face = first;
@@ -484,8 +485,9 @@ void draw_2d(App& a, const Viewport& vp) {
     const auto uv = p.all_uv();
     const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
     const ImU32 fill = IM_COL32(int(255 * c[0]), int(255 * c[1]), int(255 * c[2]), 255);
-    auto tex_it = a.ctl.piece_texture.find(p.id);
-    const unsigned tex = tex_it == a.ctl.piece_texture.end() ? 0 : texture_for(a, tex_it->second);
+    const auto& images = a.doc.state().design.textures;
+    auto tex_it = images.find(p.id);
+    const unsigned tex = tex_it == images.end() ? 0 : texture_for(a, tex_it->second);
     if (tex) {
       // The image over the piece's (u, v) box, as on the 3D surface.
       Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
@@ -647,7 +649,8 @@ void draw_toolbar(App& a, int width) {
   ImGui::SameLine();
   ImGui::BeginDisabled(a.selected_piece < 0 || a.texture_box.empty());
   if (ImGui::Button("Texture")) {
-    if (auto it = a.textures.find(a.texture_box); it != a.textures.end()) {  // read it again: it may have changed
+    // read it again: it may have changed
+    if (auto it = a.textures.find(designer::image_path(a.texture_box)); it != a.textures.end()) {
       a.renderer.delete_texture(it->second);
       a.textures.erase(it);
     }

@@ -119,6 +119,29 @@ TEST_CASE("the document's undo and redo restore whole states, and save writes a 
   REQUIRE(back.ops.size() == 1);
   CHECK(back.ops[0] == op);  // numbers round-trip exactly
   CHECK(back.print == print);
+  // An image on a piece is an undoable change too, kept absolute in memory, written relative to the
+  // design file's folder, and absolute again after opening it (from wherever the program runs).
+  const int32_t front = doc.model().pattern.patches[0].id;
+  const auto image = (dir.path / "fabrics" / "gingham.png").string();
+  doc.set_texture(front, image);
+  CHECK(doc.state().design.textures.at(front) == image);
+  CHECK(doc.undo());
+  CHECK(doc.state().design.textures.empty());
+  CHECK(doc.state().design.print == print);  // undo took back the texture only
+  CHECK(doc.redo());
+  const auto r2 = doc.revision();
+  doc.set_texture(front, image);  // the same image again: no change, nothing to undo
+  CHECK(doc.revision() == r2);
+  doc.save(file);
+  CHECK(load_design_file(file.string()).textures.at(front) == "fabrics/gingham.png");
+  std::filesystem::create_directories(dir.path / "elsewhere");
+  doc.save(dir.path / "elsewhere" / "copy.json");
+  CHECK(load_design_file((dir.path / "elsewhere" / "copy.json").string()).textures.at(front) == "../fabrics/gingham.png");
+  const DocState opened = open_design(dir.path / "elsewhere" / "copy.json", registry, {});
+  CHECK(opened.design.textures.at(front) == image);
+  doc.set_texture(front, "");
+  CHECK(doc.state().design.textures.empty());
+  CHECK(doc.undo());
   // A failed save (no such folder) leaves nothing behind and throws with the path.
   CHECK_THROWS_WITH_AS(doc.save(dir.path / "missing" / "x.json"), doctest::Contains("x.json"), std::runtime_error);
   // Opening a bad file throws with its name and leaves the document as it was.
@@ -204,12 +227,16 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   key.key = '1';
   ctl.handle(key);
   CHECK(ctl.subdivision == 1);
-  // Textures go on pieces by index; a piece that is not there is said, not faked.
+  // Textures go on pieces by index, into the document with an absolute path; a piece that is not there
+  // is said, not faked.
   CHECK(ctl.set_texture(0, "fabric.png"));
-  CHECK(ctl.piece_texture.at(doc.model().pattern.patches[0].id) == "fabric.png");
+  const auto& images = doc.state().design.textures;
+  CHECK(images.at(doc.model().pattern.patches[0].id) == (std::filesystem::current_path() / "fabric.png").string());
   CHECK_FALSE(ctl.set_texture(9, "fabric.png"));
   CHECK(ctl.set_texture(0, ""));
-  CHECK(ctl.piece_texture.empty());
+  CHECK(images.empty());
+  ctl.undo();  // the texture comes back with undo
+  CHECK(images.size() == 1);
 }
 
 TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels cleanly") {

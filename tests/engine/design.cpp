@@ -49,12 +49,40 @@ TEST_CASE("malformed designs are refused with where and what") {
   CHECK(error_of("{\"ops\": []}").find("$.plushie: missing") == 0);
   CHECK(error_of("{\"plushie\": 2, \"ops\": []}").find("unsupported format version 2") != std::string::npos);
   CHECK(error_of("{\"plushie\": 1, \"ops\": [], \"colour\": 3}") ==
-        "$.colour: unknown field (expected one of: plushie, edge_length, ops, print)");
+        "$.colour: unknown field (expected one of: plushie, edge_length, ops, print, textures)");
   CHECK(error_of("{\"plushie\": 1, \"ops\": {}}") == "$.ops: not a list");
   CHECK(error_of("{\"plushie\": 1, \"ops\": [3]}") == "$.ops[0]: not an object");
   CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"stroke\": []}]}") == "$.ops[0].op: missing (the operation's name)");
   CHECK(error_of("{\"plushie\": 1, \"edge_length\": -1, \"ops\": []}").find("$.edge_length: -1 is outside") == 0);
   CHECK(error_of("{\"plushie\": 1, \"edge_length\": \"big\", \"ops\": []}") == "$.edge_length: not a number");
+}
+
+TEST_CASE("the textures list names an image per patch, round-trips, and is refused with its path when malformed") {
+  const std::string head = R"({"plushie": 1, "ops": [{"op": "create", )" + std::string(kTriangle) + "}], ";
+  const Design d = parse_design(head + R"("textures": [{"patch": 1, "image": "a b/fleece.png"}, {"patch": 0, "image": "/x/dots.png"}]})");
+  REQUIRE(d.textures.size() == 2);
+  CHECK(d.textures.at(0) == "/x/dots.png");
+  CHECK(d.textures.at(1) == "a b/fleece.png");
+  const Design back = parse_design(design_text(d));
+  CHECK(back.textures == d.textures);
+  CHECK(back.ops == d.ops);
+  CHECK(design_text(Design{0.0, d.ops, nullptr, {}}).find("textures") == std::string::npos);  // absent when none
+  CHECK(error_of(head + R"("textures": {}})") == "$.textures: not a list");
+  CHECK(error_of(head + R"("textures": [3]})") == "$.textures[0]: not an object");
+  CHECK(error_of(head + R"("textures": [{"image": "a.png"}]})") == "$.textures[0].patch: missing or not a patch id");
+  CHECK(error_of(head + R"("textures": [{"patch": 1.5, "image": "a.png"}]})") ==
+        "$.textures[0].patch: missing or not a patch id");
+  CHECK(error_of(head + R"("textures": [{"patch": -1, "image": "a.png"}]})").find("$.textures[0].patch: -1 is outside") == 0);
+  CHECK(error_of(head + R"("textures": [{"patch": 0}]})") == "$.textures[0].image: missing or not a file name");
+  CHECK(error_of(head + R"("textures": [{"patch": 0, "image": ""}]})").find("$.textures[0].image: empty") == 0);
+  CHECK(error_of(head + R"("textures": [{"patch": 0, "image": "a\u0000b"}]})") == "$.textures[0].image: contains a NUL character");
+  CHECK(error_of(head + R"("textures": [{"patch": 0, "image": "a.png", "scale": 2}]})").find("$.textures[0].scale: unknown field") == 0);
+  CHECK(error_of(head + R"("textures": [{"patch": 0, "image": "a.png"}, {"patch": 0, "image": "b.png"}]})") ==
+        "$.textures[1].patch: patch 0 has two images");
+  // Replaying ignores the images: a design with textures gives the same model as without.
+  const Replay with = replay_design(d, ops::default_registry(), {});
+  const Replay without = replay_design(Design{0.0, d.ops, nullptr, {}}, ops::default_registry(), {});
+  CHECK(with.model.mesh.x == without.model.mesh.x);
 }
 
 TEST_CASE("op fields are checked by the plugin, with the op's index") {
