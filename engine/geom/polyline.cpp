@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace plushie {
@@ -396,6 +397,29 @@ Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
 double PolygonDistance::signed_distance(const Eigen::Vector2d& p) const {
   const double d = distance(p);
   return point_in_polygon(p, poly_) ? d : -d;
+}
+
+double bend_radius(const Polyline2& poly, const Eigen::Vector2d& p, double reach) {
+  const size_t n = poly.size();
+  if (n < 3) return std::numeric_limits<double>::infinity();
+  size_t at = 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((poly[k] - p).squaredNorm() < (poly[at] - p).squaredNorm()) at = k;
+  auto walk = [&](size_t step) {
+    size_t k = at;
+    for (double len = 0; len < reach;) {
+      const size_t next = (k + step) % n;
+      len += (poly[next] - poly[k]).norm();
+      k = next;
+      if (k == at) break;
+    }
+    return poly[k];
+  };
+  const Eigen::Vector2d a = walk(n - 1), b = poly[at], c = walk(1);
+  const double cross = (b - a).x() * (c - b).y() - (b - a).y() * (c - b).x();
+  if (cross == 0) return std::numeric_limits<double>::infinity();
+  const double radius = (a - b).norm() * (b - c).norm() * (c - a).norm() / (2.0 * std::abs(cross));
+  return (cross > 0) == (signed_area(poly) > 0) ? radius : -radius;
 }
 
 }  // namespace plushie

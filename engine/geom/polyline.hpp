@@ -71,4 +71,9 @@ class PolygonDistance {
   std::vector<int> cell_start_, cell_edges_;
 };
 
+// How a closed outline bends around its vertex nearest to p, over `reach` of arc on either side: the
+// radius of the circle through the three points, positive where it bulges out (a tip), negative where
+// it turns in (a notch), infinite where it is straight.
+double bend_radius(const Polyline2& closed, const Eigen::Vector2d& p, double reach);
+
 }  // namespace plushie

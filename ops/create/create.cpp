@@ -211,6 +211,7 @@ size_t mesher_budget(double area, double edge, size_t outline_points) {
                                                                          4.0 * static_cast<double>(outline_points) + 1000));
 }
 
+
 }  // namespace
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
@@ -616,8 +617,11 @@ FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
     std::ostringstream msg;
     msg.precision(3);
     msg << std::fixed << "not realizable with two patches: the model stays up to " << st.error_max
-        << " cm from the stroke near (" << worst_point_.x() << ", " << worst_point_.y() << ") (" << why
-        << "); sharp concavities need more seams";
+        << " cm from the stroke near (" << worst_point_.x() << ", " << worst_point_.y() << ") (" << why << "); ";
+    // A tip is rounded by the stuffing (to about the cloth's local half-width), a notch is bridged by it.
+    const double r = target_ ? bend_radius(target_->polygon(), worst_point_, 2.0 * fine_pattern_edge_) : -1.0;
+    if (r > 0) msg << "the stroke's tip there (radius about " << r << " cm) is sharper than stuffed cloth can be; draw it blunter";
+    else msg << "sharp concavities need more seams";
     st.note = msg.str();
   }
   return st;

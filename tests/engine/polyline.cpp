@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <random>
 
 #include "support/fixtures.hpp"
@@ -15,6 +16,25 @@ TEST_CASE("signed area and perimeter") {
   Polyline2 cw(sq.rbegin(), sq.rend());
   CHECK(plushie::signed_area(cw) == doctest::Approx(-4.0));
   CHECK(plushie::perimeter(sq) == doctest::Approx(8.0));
+}
+
+TEST_CASE("the bend radius tells a tip from a notch, either way round") {
+  // An ellipse with semi-axes 12 and 1.2: radius of curvature b^2 / a = 0.12 at its ends, a^2 / b = 120
+  // at the middle of its long sides.
+  Polyline2 e;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = 2 * M_PI * i / 2000;
+    e.emplace_back(12.0 * std::cos(a), 1.2 * std::sin(a));
+  }
+  CHECK(plushie::bend_radius(e, {12.1, 0.0}, 0.02) == doctest::Approx(0.12).epsilon(0.05));
+  CHECK(plushie::bend_radius(e, {0.0, 1.3}, 0.5) == doctest::Approx(120.0).epsilon(0.05));
+  const Polyline2 reversed(e.rbegin(), e.rend());
+  CHECK(plushie::bend_radius(reversed, {12.1, 0.0}, 0.02) == doctest::Approx(0.12).epsilon(0.05));
+  // A notch: the square's concave corner of an L shape turns inwards.
+  const Polyline2 l{{0, 0}, {10, 0}, {10, 3}, {3, 3}, {3, 10}, {0, 10}};
+  CHECK(plushie::bend_radius(plushie::resample_closed(l, 0.1, 12), {3, 3}, 0.5) < 0);
+  CHECK(plushie::bend_radius(plushie::resample_closed(l, 0.1, 12), {10, 0}, 0.5) > 0);
+  CHECK(plushie::bend_radius(Polyline2{{0, 0}, {1, 0}}, {0, 0}, 1.0) == std::numeric_limits<double>::infinity());
 }
 
 TEST_CASE("simple polygons and crossings") {

@@ -327,7 +327,9 @@ TEST_CASE("a sharp concavity is reported, not looped on") {
   const Outcome o = create(s, 0.9);
   CHECK(o.report.iterations <= CreateParams{}.max_iterations);
   check_pattern_invariants(o.model);
-  if (!o.report.converged) CHECK(o.report.note.find("not realizable") != std::string::npos);
+  REQUIRE_FALSE(o.report.converged);
+  CHECK(o.report.note.find("not realizable") != std::string::npos);
+  CHECK(o.report.note.find("concavities need more seams") != std::string::npos);  // a notch, not a tip
   CHECK(o.report.error_max > 0.5);  // the notch is not reached
 }
 
