@@ -56,6 +56,9 @@ def main():
         {"key": "P"},
         {"frames": 2},
         {"screenshot": "designer-pages.png"},
+        {"dialog": "open", "folder": "../../examples"},
+        {"frames": 2},
+        {"screenshot": "designer-open.png"},
     ]
     write("bear-tour.json", tour)
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))

@@ -8,6 +8,7 @@ add_library(plushie_designer
   controller.cpp
   replay.cpp
   pages.cpp
+  file_browser.cpp
 )
 target_include_directories(plushie_designer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_designer PUBLIC plushie_ops plushie_print)

@@ -160,8 +160,19 @@ ReplayScript parse_replay(std::string_view text) {
       if (piece != std::floor(piece)) throw InputError(p + ".piece: not a whole number (0 is the first piece)");
       st.piece = static_cast<int>(piece);
       s.steps.push_back(st);
+    } else if (e.contains("dialog")) {
+      params::check_fields(e, {"dialog", "folder"}, p);
+      if (e["dialog"] != "open" && e["dialog"] != "save-as")
+        throw InputError(p + ".dialog: " + e["dialog"].dump() + " is not a dialog (\"open\" or \"save-as\")");
+      ReplayStep st = step_of(ReplayStep::Kind::Dialog);
+      st.path = e["dialog"].get<std::string>();
+      if (e.contains("folder")) {
+        if (!e["folder"].is_string() || e["folder"].get<std::string>().empty()) throw InputError(p + ".folder: not a folder name");
+        st.folder = e["folder"].get<std::string>();
+      }
+      s.steps.push_back(st);
     } else {
-      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot or texture)");
+      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot, texture or dialog)");
     }
     if (s.steps.size() > kMaxSteps) throw InputError(p + ": more than 200000 events in all");
   }

@@ -11,7 +11,9 @@
 //      {"wait": "idle"},                                until the running operations are done
 //      {"frames": 30},                                  draw this many frames (the window only)
 //      {"screenshot": "file.png"},                      save the current frame (the window only)
-//      {"texture": "image.png", "piece": 0} ]}           a texture image on a piece ("" removes it)
+//      {"texture": "image.png", "piece": 0},            a texture image on a piece ("" removes it)
+//      {"dialog": "open", "folder": "dir"} ]}           show the Open ("open") or Save As ("save-as")
+//                                                       dialog, listing `folder` (optional; the window only)
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -22,11 +24,12 @@
 namespace plushie::designer {
 
 struct ReplayStep {
-  enum class Kind { Input, Wait, Frames, Screenshot, Texture } kind = Kind::Input;
+  enum class Kind { Input, Wait, Frames, Screenshot, Texture, Dialog } kind = Kind::Input;
   InputEvent event;
   int frames = 0;      // Frames
   int piece = 0;       // Texture: the piece's index
-  std::string path;
+  std::string path;    // Screenshot, Texture; Dialog: "open" or "save-as"
+  std::string folder;  // Dialog: the folder to list (empty: the file name box's)
 };
 
 struct ReplayScript {

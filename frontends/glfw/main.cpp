@@ -32,6 +32,7 @@
 #include "engine/io/export.hpp"
 #include "engine/print/print.hpp"
 #include "frontends/designer/controller.hpp"
+#include "frontends/designer/file_browser.hpp"
 #include "frontends/designer/pages.hpp"
 #include "frontends/designer/replay.hpp"
 #include "frontends/glfw/renderer.hpp"
@@ -119,6 +120,13 @@ struct App {
   int drag_page = -1, drag_item = -1;
   Eigen::Vector2d drag_delta{0, 0};
   std::string texture_box;
+  // The Open and Save As dialogs: the folder listing, which dialog is up, its file name box; a design
+  // waiting for the user to agree to drop unsaved changes, a file waiting to be replaced by a save.
+  FileBrowser browser;
+  enum class Browse { None, Open, SaveAs } browse = Browse::None;
+  bool browse_started = false;
+  std::string browse_name;
+  std::filesystem::path pending_open, pending_save;
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
 };
@@ -582,6 +590,133 @@ void draw_splitter(App& a, const Viewport& view3d, int width) {
   ImGui::PopStyleVar();
 }
 
+// Opens a design file in place of the document (the running operation cancelled first); a file that
+// cannot be opened leaves the document as it was and says why.
+void open_now(App& a, const std::filesystem::path& path) {
+  try {
+    a.session.cancel_all();
+    a.session.poll();
+    a.doc.replace(open_design(path, a.registry, {}));
+    a.doc.path = path;
+    a.save_box = path.string();
+    a.framed = false;
+    a.ctl.set_status("Opened " + path.string() + ".");
+  } catch (const std::exception& e) {
+    a.ctl.set_status(e.what());
+  }
+}
+
+// Unsaved changes are not dropped without asking (draw_dialogs asks).
+void open_file(App& a, const std::filesystem::path& path) {
+  if (a.doc.dirty && !a.doc.empty()) a.pending_open = path;
+  else open_now(a, path);
+}
+
+void save_file(App& a, const std::filesystem::path& path) {
+  if (a.ctl.save(path)) a.save_box = path.string();
+}
+
+void start_browse(App& a, App::Browse mode) {
+  std::error_code ec;
+  const std::filesystem::path current = std::filesystem::absolute(a.save_box.empty() ? "design.json" : a.save_box, ec);
+  if (ec || !a.browser.open(current.parent_path())) a.browser.open(std::filesystem::current_path(ec));
+  a.browse_name = mode == App::Browse::SaveAs ? current.filename().string() : std::string();
+  a.browse = mode;
+  a.browse_started = false;
+}
+
+// The Open / Save As dialog and the two questions that may follow it.
+void draw_dialogs(App& a) {
+  if (a.browse != App::Browse::None) {
+    const bool opening = a.browse == App::Browse::Open;
+    const char* title = opening ? "Open a design" : "Save the design as";
+    if (!a.browse_started) {
+      ImGui::OpenPopup(title);
+      a.browse_started = true;
+    }
+    ImGui::SetNextWindowSize(ImVec2(520, 420), ImGuiCond_Appearing);
+    if (ImGui::BeginPopupModal(title, nullptr)) {
+      ImGui::TextUnformatted(a.browser.folder().string().c_str());
+      if (ImGui::Button("Up")) a.browser.up();
+      ImGui::SameLine();
+      if (ImGui::Button("Refresh")) a.browser.refresh();
+      ImGui::BeginChild("entries", ImVec2(0, -3.0f * ImGui::GetFrameHeightWithSpacing()), true);
+      std::string picked;  // applied after the loop: entering a folder replaces the listing
+      for (const auto& e : a.browser.entries()) {
+        const std::string label = e.folder ? e.name + "/" : e.name;
+        if (ImGui::Selectable(label.c_str(), !e.folder && e.name == a.browse_name, ImGuiSelectableFlags_AllowDoubleClick)) {
+          if (!e.folder) a.browse_name = e.name;
+          if (e.folder || ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) picked = e.name;
+        }
+      }
+      ImGui::EndChild();
+      char name[512];
+      std::snprintf(name, sizeof name, "%s", a.browse_name.c_str());
+      ImGui::SetNextItemWidth(-1.0f);
+      if (ImGui::InputTextWithHint("##name", "design.json", name, sizeof name)) a.browse_name = name;
+      if (!a.browser.error().empty()) ImGui::TextColored(ImVec4(0.75f, 0.15f, 0.1f, 1.0f), "%s", a.browser.error().c_str());
+      if (ImGui::Button(opening ? "Open" : "Save")) picked = a.browse_name;
+      ImGui::SameLine();
+      bool done = ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGuiKey_Escape);
+      if (!picked.empty() && a.browser.pick(picked)) {
+        std::filesystem::path path = a.browser.chosen();
+        if (opening) {
+          open_file(a, path);
+        } else {
+          if (!path.has_extension()) path += ".json";
+          std::error_code ec;
+          if (std::filesystem::exists(path, ec)) a.pending_save = path;
+          else save_file(a, path);
+        }
+        done = true;
+      }
+      if (done) {
+        a.browse = App::Browse::None;
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::EndPopup();
+    } else {
+      a.browse = App::Browse::None;
+    }
+  }
+  if (!a.pending_open.empty()) {
+    ImGui::OpenPopup("Unsaved changes");
+    if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::Text("The design has changes that are not saved.\nOpen %s and drop them?", a.pending_open.filename().string().c_str());
+      if (ImGui::Button("Open")) {
+        const auto path = a.pending_open;
+        a.pending_open.clear();
+        open_now(a, path);
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Keep editing")) {
+        a.pending_open.clear();
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::EndPopup();
+    }
+  }
+  if (!a.pending_save.empty()) {
+    ImGui::OpenPopup("Replace the file?");
+    if (ImGui::BeginPopupModal("Replace the file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::Text("%s already exists. Replace it?", a.pending_save.string().c_str());
+      if (ImGui::Button("Replace")) {
+        const auto path = a.pending_save;
+        a.pending_save.clear();
+        save_file(a, path);
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) {
+        a.pending_save.clear();
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::EndPopup();
+    }
+  }
+}
+
 void draw_toolbar(App& a, int width) {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(float(width), float(kToolbarHeight)));
@@ -595,25 +730,16 @@ void draw_toolbar(App& a, int width) {
   if (ImGui::Button("Redo")) a.ctl.redo();
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(160);
+  ImGui::SetNextItemWidth(110);
   char buf[512];
   std::snprintf(buf, sizeof buf, "%s", a.save_box.c_str());
   if (ImGui::InputText("##file", buf, sizeof buf)) a.save_box = buf;
   ImGui::SameLine();
   if (ImGui::Button("Save")) a.ctl.save(a.save_box);
   ImGui::SameLine();
-  if (ImGui::Button("Open")) {
-    try {
-      a.session.cancel_all();
-      a.session.poll();
-      a.doc.replace(open_design(a.save_box, a.registry, {}));
-      a.doc.path = a.save_box;
-      a.framed = false;
-      a.ctl.set_status("Opened " + a.save_box + ".");
-    } catch (const std::exception& e) {
-      a.ctl.set_status(e.what());
-    }
-  }
+  if (ImGui::Button("Save as")) start_browse(a, App::Browse::SaveAs);
+  ImGui::SameLine();
+  if (ImGui::Button("Open")) start_browse(a, App::Browse::Open);
   ImGui::SameLine();
   ImGui::BeginDisabled(a.doc.empty());
   if (ImGui::Button("Export")) {
@@ -642,7 +768,7 @@ void draw_toolbar(App& a, int width) {
   ImGui::SmallButton("erase mode");
   ImGui::EndDisabled();
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(110);
+  ImGui::SetNextItemWidth(86);
   char tbuf[512];
   std::snprintf(tbuf, sizeof tbuf, "%s", a.texture_box.c_str());
   if (ImGui::InputTextWithHint("##texture", "image.png", tbuf, sizeof tbuf)) a.texture_box = tbuf;
@@ -908,6 +1034,10 @@ int main(int argc, char** argv) {
             if (!a.events.empty() || a.session.busy()) break;
           } else if (st.kind == ReplayStep::Kind::Frames) frames_left = st.frames;
           else if (st.kind == ReplayStep::Kind::Texture) a.ctl.set_texture(static_cast<size_t>(st.piece), st.path);
+          else if (st.kind == ReplayStep::Kind::Dialog) {
+            start_browse(a, st.path == "open" ? App::Browse::Open : App::Browse::SaveAs);
+            if (!st.folder.empty() && !a.browser.open(st.folder)) a.ctl.set_status(a.browser.error());
+          }
           else if (st.kind == ReplayStep::Kind::Screenshot) {
             screenshot_now = st.path;
             ++step;
@@ -958,6 +1088,7 @@ int main(int argc, char** argv) {
       draw_splitter(a, a.ctl.view3d, ww);
       draw_status(a, ww, wh);
       draw_overlays(a, a.ctl.view3d);
+      draw_dialogs(a);
       ImGui::Render();
       glViewport(0, 0, fw, fh);
       glClearColor(0.9f, 0.9f, 0.9f, 1.0f);

@@ -2,11 +2,13 @@
 // input mapping and recorded replays.
 #include <doctest/doctest.h>
 
+#include <fstream>
 #include <thread>
 
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
 #include "frontends/designer/controller.hpp"
+#include "frontends/designer/file_browser.hpp"
 #include "frontends/designer/pages.hpp"
 #include "frontends/designer/replay.hpp"
 #include "ops/registry.hpp"
@@ -149,6 +151,45 @@ TEST_CASE("the document's undo and redo restore whole states, and save writes a 
   CHECK_THROWS_WITH_AS(open_design(dir.path / "bad.json", registry, {}), doctest::Contains("bad.json: op 0 (create)"),
                        InputError);
   CHECK(doc.state().design.ops.size() == 1);
+}
+
+TEST_CASE("the file dialog lists folders and designs, moves up and in, and names new files") {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.path / "Toys" / "old");
+  std::filesystem::create_directories(dir.path / ".hidden");
+  for (const char* f : {"bear.json", "Apple.JSON", "notes.txt", ".secret.json"}) std::ofstream(dir.path / f) << "{}";
+  std::ofstream(dir.path / "Toys" / "fish.json") << "{}";
+  FileBrowser b;
+  REQUIRE(b.open(dir.path));
+  std::vector<std::string> names;
+  for (const auto& e : b.entries()) names.push_back((e.folder ? "d:" : "f:") + e.name);
+  // Folders first, then design files by name regardless of case; other files and hidden names left out.
+  CHECK(names == std::vector<std::string>{"d:Toys", "f:Apple.JSON", "f:bear.json"});
+  b.show_hidden = true;
+  b.refresh();
+  CHECK(b.entries().size() == 5);
+  b.show_hidden = false;
+  CHECK_FALSE(b.pick("Toys"));  // a folder is entered, nothing chosen
+  CHECK(b.folder() == dir.path / "Toys");
+  REQUIRE(b.entries().size() == 2);
+  CHECK(b.pick("fish.json"));
+  CHECK(b.chosen() == dir.path / "Toys" / "fish.json");
+  CHECK(b.pick("new-design.json"));  // Save As: a name that is not there yet
+  CHECK(b.chosen() == dir.path / "Toys" / "new-design.json");
+  CHECK_FALSE(b.pick("../escape.json"));
+  CHECK(b.error().find("not a file name") != std::string::npos);
+  CHECK_FALSE(b.pick(""));
+  CHECK_FALSE(b.pick(".."));  // up
+  CHECK(b.folder() == dir.path);
+  // A folder that cannot be read keeps the listing and says why.
+  CHECK_FALSE(b.open(dir.path / "missing"));
+  CHECK(b.error().find("cannot read the folder") != std::string::npos);
+  CHECK(b.folder() == dir.path);
+  CHECK(b.entries().size() == 3);
+  b.max_entries = 2;
+  REQUIRE(b.open(dir.path));
+  CHECK(b.entries().size() == 2);
+  CHECK(b.error().find("only the first 2") != std::string::npos);
 }
 
 TEST_CASE("the recovery file holds the design and is removed on a clean exit") {
@@ -301,6 +342,15 @@ TEST_CASE("replay files are checked with the JSON path of what is wrong") {
   CHECK(s.steps[4].event.key == 'Z');
   CHECK(s.steps[4].event.mods == kModCtrl);
   CHECK(s.steps[7].path == "a.png");
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"dialog": "print"}]})"),
+                       doctest::Contains("$.events[0].dialog: \"print\" is not a dialog"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"dialog": "open", "folder": 3}]})"),
+                       doctest::Contains("$.events[0].folder"), InputError);
+  const ReplayScript d = parse_replay(R"({"plushie-replay": 1, "events": [{"dialog": "save-as", "folder": "x"}]})");
+  REQUIRE(d.steps.size() == 1);
+  CHECK(d.steps[0].kind == ReplayStep::Kind::Dialog);
+  CHECK(d.steps[0].path == "save-as");
+  CHECK(d.steps[0].folder == "x");
 }
 
 TEST_CASE("the shipped replay, played without a window, gives the design that plushie run replays") {
