@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Frame times of plushie-gui while the solver inflates a model of about 20k cloth vertices, under Xvfb
 # with Mesa's software renderer (the only GL this machine has), at display subdivision levels 0-2.
-#   bash perf/gui-frame-time.sh [BUILD_DIR]      (prints a table; raw JSON in perf/results/xeon-2core/)
+#   bash perf/gui-frame-time.sh [BUILD_DIR] [RESULTS_NAME] [-- plushie-gui options]
+# prints a table; raw JSON in perf/results/RESULTS_NAME/ (default: epyc-2core, this project's machine).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
-out="$root/perf/results/xeon-2core"
+out="$root/perf/results/${2:-epyc-2core}"
+shift $(( $# < 2 ? $# : 2 ))
+[ "${1:-}" = "--" ] && shift
+extra=("$@")
 mkdir -p "$out"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
@@ -19,7 +23,7 @@ src = json.load(open(sys.argv[1]))
 src["events"] = [{"key": sys.argv[3]}] + src["events"]
 json.dump(src, open(sys.argv[2], "w"))
 PY
-  xvfb-run -a -s "-screen 0 1280x800x24" "$build/frontends/glfw/plushie-gui" --edge-length 0.28 \
+  xvfb-run -a -s "-screen 0 1280x800x24" "$build/frontends/glfw/plushie-gui" --edge-length 0.28 "${extra[@]}" \
     --replay "$tmp/replay-$level.json" --frame-stats "$out/gui-frame-time-level-$level.json" \
     --recovery "$tmp/recovery.json" 2> "$tmp/log" || { cat "$tmp/log"; exit 1; }
   python3 - "$out/gui-frame-time-level-$level.json" "$level" <<'PY'

@@ -48,6 +48,7 @@ namespace {
 struct Args {
   std::string design, replay, screenshot, save, export_dir, frame_stats, recovery;
   double edge_length = 0.0;
+  int samples = -1;  // multisampling: -1 chooses (4, none on a software renderer)
   int width = 1280, height = 720;
   bool size_given = false;
 };
@@ -55,7 +56,7 @@ struct Args {
 const char* kUsage =
     "usage: plushie-gui [DESIGN.json] [--replay EVENTS.json] [--screenshot OUT.png] [--save OUT.json]\n"
     "                   [--export DIR] [--frame-stats OUT.json] [--size WxH] [--recovery FILE]\n"
-    "                   [--edge-length CM]\n";
+    "                   [--edge-length CM] [--samples N]\n";
 
 // The help overlay; a gesture whose operation has not landed says so.
 std::string help_text(const OperationRegistry& registry) {
@@ -897,6 +898,15 @@ bool parse_args(int argc, char** argv, Args& a) {
       if (end == v.c_str() || *end || !(a.edge_length >= 0.01 && a.edge_length <= 100))
         throw std::runtime_error("--edge-length needs a length in cm from 0.01 to 100, not \"" + v + "\"");
     }
+    else if (s == "--samples") {
+      std::string v;
+      value(v);
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end || n < 0 || n > 16)
+        throw std::runtime_error("--samples needs a number of samples per pixel from 0 to 16, not \"" + v + "\"");
+      a.samples = static_cast<int>(n);
+    }
     else if (s == "--size") {
       std::string v;
       value(v);
@@ -965,7 +975,26 @@ int main(int argc, char** argv) {
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_RESIZABLE, args.replay.empty() ? GLFW_TRUE : GLFW_FALSE);
-  glfwWindowHint(GLFW_SAMPLES, 4);
+  int samples = args.samples;
+  if (samples < 0) {
+    // A software renderer (Mesa's llvmpipe under Xvfb, on a machine without a GPU) rasterizes on the
+    // cores the solver needs, and 4x multisampling there almost doubles the frame (docs/performance.md):
+    // a hidden probe window asks which renderer this display has.
+    samples = 4;
+    glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+    if (GLFWwindow* probe = glfwCreateWindow(16, 16, "probe", nullptr, nullptr)) {
+      glfwMakeContextCurrent(probe);
+      const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+      const std::string name = renderer ? renderer : "";
+      if (name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
+          name.find("Software") != std::string::npos || name.find("SWR") != std::string::npos)
+        samples = 0;
+      glfwMakeContextCurrent(nullptr);
+      glfwDestroyWindow(probe);
+    }
+    glfwWindowHint(GLFW_VISIBLE, GLFW_TRUE);
+  }
+  glfwWindowHint(GLFW_SAMPLES, samples);
   GLFWwindow* window = glfwCreateWindow(args.width, args.height, "Plushie", nullptr, nullptr);
   if (!window) {
     std::cerr << "plushie-gui: cannot create an OpenGL 3.3 window\n";
