@@ -516,8 +516,13 @@ void draw_2d(App& a, const Viewport& vp) {
       }
       dl->PopTextureID();
     } else {
+      // Without ImGui's anti-aliased fringe: it triples the vertices of every one of the piece's triangles
+      // and shows the inner edges as faint lines; the outline below is drawn anti-aliased.
+      const ImDrawListFlags flags = dl->Flags;
+      dl->Flags &= ~ImDrawListFlags_AntiAliasedFill;
       for (const auto& t : p.triangles())
         dl->AddTriangleFilled(to_screen(pi, uv[t[0]]), to_screen(pi, uv[t[1]]), to_screen(pi, uv[t[2]]), fill);
+      dl->Flags = flags;
     }
     for (const auto& loop : p.boundary_loops()) {
       std::vector<ImVec2> pts;
