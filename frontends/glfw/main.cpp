@@ -685,42 +685,31 @@ void draw_dialogs(App& a) {
       a.browse = App::Browse::None;
     }
   }
-  if (!a.pending_open.empty()) {
-    ImGui::OpenPopup("Unsaved changes");
-    if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-      ImGui::Text("The design has changes that are not saved.\nOpen %s and drop them?", a.pending_open.filename().string().c_str());
-      if (ImGui::Button("Open")) {
-        const auto path = a.pending_open;
-        a.pending_open.clear();
-        open_now(a, path);
-        ImGui::CloseCurrentPopup();
-      }
-      ImGui::SameLine();
-      if (ImGui::Button("Keep editing")) {
-        a.pending_open.clear();
-        ImGui::CloseCurrentPopup();
-      }
-      ImGui::EndPopup();
+  // A question about a pending file: `yes` runs it, `no` drops it; either way it is answered.
+  auto ask = [](std::filesystem::path& pending, const char* title, const std::string& text, const char* yes,
+                const char* no, auto&& on_yes) {
+    if (pending.empty()) return;
+    ImGui::OpenPopup(title);
+    if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+    ImGui::TextUnformatted(text.c_str());
+    if (ImGui::Button(yes)) {
+      const auto path = pending;
+      pending.clear();
+      on_yes(path);
+      ImGui::CloseCurrentPopup();
     }
-  }
-  if (!a.pending_save.empty()) {
-    ImGui::OpenPopup("Replace the file?");
-    if (ImGui::BeginPopupModal("Replace the file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-      ImGui::Text("%s already exists. Replace it?", a.pending_save.string().c_str());
-      if (ImGui::Button("Replace")) {
-        const auto path = a.pending_save;
-        a.pending_save.clear();
-        save_file(a, path);
-        ImGui::CloseCurrentPopup();
-      }
-      ImGui::SameLine();
-      if (ImGui::Button("Cancel")) {
-        a.pending_save.clear();
-        ImGui::CloseCurrentPopup();
-      }
-      ImGui::EndPopup();
+    ImGui::SameLine();
+    if (ImGui::Button(no)) {
+      pending.clear();
+      ImGui::CloseCurrentPopup();
     }
-  }
+    ImGui::EndPopup();
+  };
+  ask(a.pending_open, "Unsaved changes",
+      "The design has changes that are not saved.\nOpen " + a.pending_open.filename().string() + " and drop them?",
+      "Open it", "Keep editing", [&](const std::filesystem::path& p) { open_now(a, p); });
+  ask(a.pending_save, "Replace the file?", a.pending_save.string() + " already exists. Replace it?", "Replace", "Cancel",
+      [&](const std::filesystem::path& p) { save_file(a, p); });
 }
 
 void draw_toolbar(App& a, int width) {
