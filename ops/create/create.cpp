@@ -211,7 +211,6 @@ size_t mesher_budget(double area, double edge, size_t outline_points) {
                                                                          4.0 * static_cast<double>(outline_points) + 1000));
 }
 
-
 }  // namespace
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
@@ -278,7 +277,7 @@ void CreateOperation::construct(Model& model) {
   const double area = signed_area(silhouette_);
   const double per = perimeter(silhouette_);
 
-  // Resolution: an equilateral mesh of edge h has about 2 A / (sqrt(3) h^2) vertices per patch.
+  // Resolution: the edge length that gives target_vertices by pillow_vertex_estimate.
   double h = model.edge_length;
   if (h <= 0) h = std::sqrt(4.0 * area / (std::sqrt(3.0) * params_.target_vertices));
   auto estimate = [&](double edge) { return pillow_vertex_estimate(area, edge); };
