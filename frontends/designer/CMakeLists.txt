@@ -9,6 +9,7 @@ add_library(plushie_designer
   replay.cpp
   pages.cpp
   file_browser.cpp
+  piece_fill.cpp
 )
 target_include_directories(plushie_designer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(plushie_designer PUBLIC plushie_ops plushie_print)
+target_link_libraries(plushie_designer PUBLIC plushie_ops plushie_print PRIVATE plushie_mesher)

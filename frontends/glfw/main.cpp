@@ -34,6 +34,7 @@
 #include "frontends/designer/controller.hpp"
 #include "frontends/designer/file_browser.hpp"
 #include "frontends/designer/pages.hpp"
+#include "frontends/designer/piece_fill.hpp"
 #include "frontends/designer/replay.hpp"
 #include "frontends/glfw/renderer.hpp"
 #include "frontends/glfw/subdivision.hpp"
@@ -96,6 +97,8 @@ struct App {
   Eigen::Vector2d view2d_center{0, 0};
   double view2d_scale = 8.0;  // px per cm
   std::vector<Eigen::Vector2d> piece_offset;  // per patch index
+  std::vector<designer::PieceShape> piece_shapes;  // per patch index, of the document's revision below
+  uint64_t shapes_revision = ~0ull;
   uint64_t laid_out_revision = ~0ull;
   int dragging_piece = -1;
   uint64_t seen_revision = 0;
@@ -189,7 +192,8 @@ std::vector<float> face_colors(const Model& m, int32_t faces) {
   rgb.reserve(4 * static_cast<size_t>(faces));
   for (size_t pi = 0; pi < m.pattern.patches.size(); ++pi) {
     const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
-    for (size_t t = 0; t < m.pattern.patches[pi].triangles().size(); ++t) rgb.insert(rgb.end(), {c[0], c[1], c[2], 1.0f});
+    const int32_t n = m.pattern.patches[pi].num_triangles();
+    for (int32_t t = 0; t < n; ++t) rgb.insert(rgb.end(), {c[0], c[1], c[2], 1.0f});
   }
   rgb.resize(4 * static_cast<size_t>(faces), 0.8f);
   return rgb;
@@ -214,6 +218,13 @@ unsigned texture_for(App& a, const std::string& path) {
   if (px) stbi_image_free(px);
   a.textures[path] = tex;
   return tex;
+}
+
+// The GL texture the document gives a piece (by patch id), 0 for its plain colour.
+unsigned texture_of(App& a, int32_t patch_id) {
+  const auto& images = a.doc.state().design.textures;
+  const auto it = images.find(patch_id);
+  return it == images.end() ? 0 : texture_for(a, it->second);
 }
 
 // sync: wait for the display surface of the newest shape (screenshots), else draw the newest one made.
@@ -290,10 +301,8 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
     uint32_t first = 0;
     const uint32_t scale = 1u << (2 * shown->level);
     for (const Patch& p : doc_model.pattern.patches) {
-      const uint32_t count = static_cast<uint32_t>(p.triangles().size()) * scale;
-      const auto& images = a.doc.state().design.textures;
-      auto it = images.find(p.id);
-      const unsigned tex = it == images.end() ? 0 : texture_for(a, it->second);
+      const uint32_t count = static_cast<uint32_t>(p.num_triangles()) * scale;
+      const unsigned tex = texture_of(a, p.id);
       if (tex) {
         gui::TexturedRange r;
         r.first_face = first;
@@ -465,19 +474,21 @@ void draw_2d(App& a, const Viewport& vp) {
     ImGui::End();
     return;
   }
+  if (a.shapes_revision != a.doc.revision() || a.piece_shapes.size() != patches.size()) {
+    a.piece_shapes.clear();
+    for (const Patch& p : patches) a.piece_shapes.push_back(designer::piece_shape(p));
+    a.shapes_revision = a.doc.revision();
+  }
+  const auto& shapes = a.piece_shapes;
   if (a.laid_out_revision != a.doc.revision() && a.piece_offset.size() != patches.size()) {
     // Automatic layout: pieces in a row, left to right, with a 2 cm gap.
     a.piece_offset.clear();
-    double x = 0.0;
-    for (const Patch& p : patches) {
-      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-      for (const auto& uv : p.all_uv()) lo = lo.cwiseMin(uv), hi = hi.cwiseMax(uv);
-      a.piece_offset.push_back(Eigen::Vector2d(x - lo.x(), -lo.y()));
-      x += (hi.x() - lo.x()) + 2.0;
+    double x = 0.0, h = 1.0;
+    for (const auto& shape : shapes) {
+      a.piece_offset.push_back(Eigen::Vector2d(x - shape.box.min().x(), -shape.box.min().y()));
+      x += shape.box.sizes().x() + 2.0;
+      h = std::max(h, shape.box.max().y());
     }
-    double h = 1.0;
-    for (const Patch& p : patches)
-      for (const auto& uv : p.all_uv()) h = std::max(h, uv.y());
     if (x > 0) {
       a.view2d_center = {0.5 * (x - 2.0), 0.5 * h};
       a.view2d_scale = 0.85 * std::min(vp.width / std::max(x, 1.0), vp.height / h);
@@ -491,24 +502,21 @@ void draw_2d(App& a, const Viewport& vp) {
   };
   for (size_t pi = 0; pi < patches.size(); ++pi) {
     const Patch& p = patches[pi];
-    const auto uv = p.all_uv();
+    const designer::PieceShape& shape = shapes[pi];
     const float* c = kPalette[pi % (sizeof kPalette / sizeof kPalette[0])];
     const ImU32 fill = IM_COL32(int(255 * c[0]), int(255 * c[1]), int(255 * c[2]), 255);
-    const auto& images = a.doc.state().design.textures;
-    auto tex_it = images.find(p.id);
-    const unsigned tex = tex_it == images.end() ? 0 : texture_for(a, tex_it->second);
+    const unsigned tex = texture_of(a, p.id);
     if (tex) {
       // The image over the piece's (u, v) box, as on the 3D surface.
-      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-      for (const auto& q : uv) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-      const Eigen::Vector2d size = (hi - lo).cwiseMax(Eigen::Vector2d(1e-6, 1e-6));
+      const Eigen::Vector2d lo = shape.box.min();
+      const Eigen::Vector2d size = shape.box.sizes().cwiseMax(Eigen::Vector2d(1e-6, 1e-6));
       dl->PushTextureID(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(tex)));
-      for (const auto& t : p.triangles()) {
+      for (const auto& t : shape.fill) {
         dl->PrimReserve(3, 3);
         const ImDrawIdx first = static_cast<ImDrawIdx>(dl->_VtxCurrentIdx);
         for (int k = 0; k < 3; ++k) dl->PrimWriteIdx(static_cast<ImDrawIdx>(first + k));
         for (int k = 0; k < 3; ++k) {
-          const Eigen::Vector2d q = uv[t[k]];
+          const Eigen::Vector2d& q = t[k];
           dl->PrimWriteVtx(to_screen(pi, q),
                            ImVec2(float((q.x() - lo.x()) / size.x()), float(1.0 - (q.y() - lo.y()) / size.y())),
                            IM_COL32_WHITE);
@@ -520,13 +528,13 @@ void draw_2d(App& a, const Viewport& vp) {
       // and shows the inner edges as faint lines; the outline below is drawn anti-aliased.
       const ImDrawListFlags flags = dl->Flags;
       dl->Flags &= ~ImDrawListFlags_AntiAliasedFill;
-      for (const auto& t : p.triangles())
-        dl->AddTriangleFilled(to_screen(pi, uv[t[0]]), to_screen(pi, uv[t[1]]), to_screen(pi, uv[t[2]]), fill);
+      for (const auto& t : shape.fill)
+        dl->AddTriangleFilled(to_screen(pi, t[0]), to_screen(pi, t[1]), to_screen(pi, t[2]), fill);
       dl->Flags = flags;
     }
-    for (const auto& loop : p.boundary_loops()) {
+    for (const auto& loop : shape.loops) {
       std::vector<ImVec2> pts;
-      for (int32_t i : loop) pts.push_back(to_screen(pi, uv[i]));
+      for (const auto& q : loop) pts.push_back(to_screen(pi, q));
       const bool selected = int(pi) == a.selected_piece;
       dl->AddPolyline(pts.data(), int(pts.size()), selected ? IM_COL32(30, 110, 230, 255) : IM_COL32(90, 60, 40, 255),
                       ImDrawFlags_Closed, selected ? 3.5f : 2.0f);
@@ -560,9 +568,8 @@ void draw_2d(App& a, const Viewport& vp) {
     if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
       a.dragging_piece = -1;
       for (size_t pi = 0; pi < patches.size() && a.dragging_piece < 0; ++pi) {
-        const auto uv = patches[pi].all_uv();
-        for (const auto& t : patches[pi].triangles()) {
-          const ImVec2 p0 = to_screen(pi, uv[t[0]]), p1 = to_screen(pi, uv[t[1]]), p2 = to_screen(pi, uv[t[2]]);
+        for (const auto& t : shapes[pi].fill) {
+          const ImVec2 p0 = to_screen(pi, t[0]), p1 = to_screen(pi, t[1]), p2 = to_screen(pi, t[2]);
           auto side = [&](ImVec2 u, ImVec2 v) { return (v.x - u.x) * (io.MousePos.y - u.y) - (v.y - u.y) * (io.MousePos.x - u.x); };
           const float d1 = side(p0, p1), d2 = side(p1, p2), d3 = side(p2, p0);
           if ((d1 >= 0 && d2 >= 0 && d3 >= 0) || (d1 <= 0 && d2 <= 0 && d3 <= 0)) {

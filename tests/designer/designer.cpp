@@ -10,6 +10,7 @@
 #include "frontends/designer/controller.hpp"
 #include "frontends/designer/file_browser.hpp"
 #include "frontends/designer/pages.hpp"
+#include "frontends/designer/piece_fill.hpp"
 #include "frontends/designer/replay.hpp"
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
@@ -408,4 +409,34 @@ TEST_CASE("a piece dragged on the printable pages becomes a manual position the 
   // Off the page's top: refused with the reason, nothing returned.
   CHECK_THROWS_AS(place_piece(st, job, 0, 0, Eigen::Vector2d(0, -100)), InputError);
   CHECK_THROWS_AS(place_piece(st, job, 7, 0, delta), InputError);
+}
+
+TEST_CASE("the 2D view fills a piece with a coarse mesh of its outline, a piece with a hole with its own triangles") {
+  const Model m = test::pillow(10.0, 0.3);
+  for (const Patch& p : m.pattern.patches) {
+    const PieceShape shape = piece_shape(p);
+    REQUIRE(shape.loops.size() == 1);
+    CHECK(shape.loops[0].size() == p.boundary_loops()[0].size());
+    double area = 0.0;
+    for (const auto& t : shape.fill) {
+      const double a = triangle_area(t[0], t[1], t[2]);
+      CHECK(a > 0.0);
+      area += a;
+    }
+    CHECK(area == doctest::Approx(p.area()).epsilon(1e-9));
+    CHECK(shape.fill.size() * 5 < static_cast<size_t>(p.num_triangles()));
+    CHECK(shape.box.min().x() == doctest::Approx(-10.0).epsilon(1e-3));
+    CHECK(shape.box.max().y() == doctest::Approx(10.0).epsilon(1e-3));
+  }
+  // A square ring: outer corners 0-3, inner 4-7, eight triangles.
+  const std::vector<Eigen::Vector2d> uv = {{0, 0}, {3, 0}, {3, 3}, {0, 3}, {1, 1}, {2, 1}, {2, 2}, {1, 2}};
+  const std::vector<std::array<int32_t, 3>> tris = {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                                                    {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  const Patch ring = Patch::from_triangles(1, "ring", uv, tris, {0, 1, 2, 3, 4, 5, 6, 7});
+  const PieceShape shape = piece_shape(ring);
+  CHECK(shape.loops.size() == 2);
+  REQUIRE(shape.fill.size() == tris.size());
+  double area = 0.0;
+  for (const auto& t : shape.fill) area += triangle_area(t[0], t[1], t[2]);
+  CHECK(area == doctest::Approx(8.0));
 }
