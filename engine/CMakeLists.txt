@@ -7,6 +7,8 @@ add_library(plushie_engine
   core/cholmod_threads.cpp
   geom/polyline.cpp
   geom/laplacian.cpp
+  geom/triangle_locator.cpp
+  geom/surface_smoothing.cpp
   sim/pressure.cpp
   sim/stretch.cpp
   sim/paper_cycle.cpp

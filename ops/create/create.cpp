@@ -10,6 +10,8 @@
 #include "engine/core/parallel.hpp"
 #include "engine/geom/mesher.hpp"
 #include "engine/geom/outline_repair.hpp"
+#include "engine/geom/surface_smoothing.hpp"
+#include "engine/geom/triangle_locator.hpp"
 #include "engine/op/params.hpp"
 
 namespace plushie::ops {
@@ -66,139 +68,6 @@ Polyline2 remove_stray_samples(Polyline2 pts) {
   }
   return pts;
 }
-
-// Taubin's lambda|mu smoothing of the 3D positions (pairs of passes, weights 0.5 and -0.53): removes the
-// facets of a shape interpolated from a coarser mesh without shrinking it.
-void smooth_facets(SimMesh& m, int pairs) {
-  const int32_t n = m.num_vertices();
-  std::vector<float> next_x(n), next_y(n), next_z(n);
-  for (int pass = 0; pass < 2 * pairs; ++pass) {
-    const float weight = pass % 2 == 0 ? 0.5f : -0.53f;
-    par::parallel_for(0, n, 4096, [&](const par::Range& r) {
-      for (int32_t v = r.begin(); v != r.end(); ++v) {
-        float sx = 0, sy = 0, sz = 0;
-        const int32_t count = m.ve_offset[v + 1] - m.ve_offset[v];
-        for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) {
-          const int32_t w = m.other_end(m.ve_edge[k]);
-          sx += m.x[w];
-          sy += m.y[w];
-          sz += m.z[w];
-        }
-        if (count == 0 || m.pinned[v]) {
-          next_x[v] = m.x[v], next_y[v] = m.y[v], next_z[v] = m.z[v];
-          continue;
-        }
-        next_x[v] = m.x[v] + weight * (sx / count - m.x[v]);
-        next_y[v] = m.y[v] + weight * (sy / count - m.y[v]);
-        next_z[v] = m.z[v] + weight * (sz / count - m.z[v]);
-      }
-    });
-    m.x.swap(next_x);
-    m.y.swap(next_y);
-    m.z.swap(next_z);
-  }
-}
-
-// Finds, for a point of the plane, the nearest point of a triangle mesh that may be slightly folded (a
-// fit step's moved patch): the triangle and the barycentric coordinates there. A uniform grid of the
-// triangles' bounding boxes, searched in growing rings.
-class TriangleLocator {
- public:
-  TriangleLocator(const std::vector<Eigen::Vector2d>& uv, const std::vector<std::array<int32_t, 3>>& tris, double cell)
-      : uv_(uv), tris_(tris) {
-    Eigen::AlignedBox2d box;
-    for (const auto& p : uv) box.extend(p);
-    lo_ = box.min();
-    // At most 2048 cells a side (a fine mesh's cells then hold a few hundred triangles, still fast).
-    cell_ = std::max({cell, box.sizes().maxCoeff() / 2048.0, 1e-12});
-    nx_ = static_cast<int>(box.sizes().x() / cell_) + 1;
-    ny_ = static_cast<int>(box.sizes().y() / cell_) + 1;
-    std::vector<int32_t> count(static_cast<size_t>(nx_) * ny_ + 1, 0);
-    auto cells = [&](const std::array<int32_t, 3>& t, auto&& visit) {
-      Eigen::AlignedBox2d b;
-      for (int32_t v : t) b.extend(uv_[v]);
-      const auto [x0, y0] = cell_of(b.min());
-      const auto [x1, y1] = cell_of(b.max());
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) visit(static_cast<size_t>(y) * nx_ + x);
-    };
-    for (const auto& t : tris) cells(t, [&](size_t c) { ++count[c + 1]; });
-    for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-    offset_ = count;
-    entries_.resize(count.back());
-    for (size_t i = 0; i < tris.size(); ++i) cells(tris[i], [&](size_t c) { entries_[count[c]++] = static_cast<int32_t>(i); });
-  }
-
-  struct Hit {
-    int32_t triangle = -1;
-    Eigen::Vector3d weights{1, 0, 0};
-  };
-  Hit locate(const Eigen::Vector2d& p) const {
-    Hit best;
-    double best_d = INFINITY;
-    const auto [cx, cy] = cell_of(p);
-    for (int ring = 0; ring <= std::max(nx_, ny_); ++ring) {
-      // Every triangle nearer than best_d has a cell within this ring, once the ring's inner edge is beyond it.
-      if (ring > 0 && (ring - 1) * cell_ > best_d) break;
-      for (int y = cy - ring; y <= cy + ring; ++y)
-        for (int x = cx - ring; x <= cx + ring; ++x) {
-          if (std::max(std::abs(x - cx), std::abs(y - cy)) != ring || x < 0 || y < 0 || x >= nx_ || y >= ny_) continue;
-          const size_t c = static_cast<size_t>(y) * nx_ + x;
-          for (int32_t k = offset_[c]; k < offset_[c + 1]; ++k) {
-            Eigen::Vector3d w(1, 0, 0);
-            const double d = distance(p, tris_[entries_[k]], w);
-            if (d < best_d) {
-              best_d = d;
-              best = {entries_[k], w};
-            }
-          }
-        }
-      if (best_d == 0.0) break;
-    }
-    return best;
-  }
-
- private:
-  std::pair<int, int> cell_of(const Eigen::Vector2d& p) const {
-    // Clamped before the conversion: a point far outside the box must not overflow an int.
-    return {static_cast<int>(std::clamp(std::floor((p.x() - lo_.x()) / cell_), 0.0, double(nx_ - 1))),
-            static_cast<int>(std::clamp(std::floor((p.y() - lo_.y()) / cell_), 0.0, double(ny_ - 1)))};
-  }
-  // Distance from p to the triangle (0 inside) and the barycentric weights of its nearest point.
-  double distance(const Eigen::Vector2d& p, const std::array<int32_t, 3>& t, Eigen::Vector3d& w) const {
-    const Eigen::Vector2d a = uv_[t[0]], b = uv_[t[1]], c = uv_[t[2]];
-    const Eigen::Vector2d e0 = b - a, e1 = c - a, q = p - a;
-    const double den = e0.x() * e1.y() - e1.x() * e0.y();
-    if (std::abs(den) > 1e-300) {
-      const double wb = (q.x() * e1.y() - e1.x() * q.y()) / den, wc = (e0.x() * q.y() - q.x() * e0.y()) / den;
-      if (wb >= 0 && wc >= 0 && wb + wc <= 1) {
-        w = {1 - wb - wc, wb, wc};
-        return 0.0;
-      }
-    }
-    double best = INFINITY;
-    for (int e = 0; e < 3; ++e) {
-      const Eigen::Vector2d s = uv_[t[e]], d = uv_[t[(e + 1) % 3]] - s;
-      const double len2 = d.squaredNorm();
-      const double u = len2 > 0 ? std::clamp((p - s).dot(d) / len2, 0.0, 1.0) : 0.0;
-      const double dist = (s + u * d - p).norm();
-      if (dist < best) {
-        best = dist;
-        w.setZero();
-        w[e] = 1 - u;
-        w[(e + 1) % 3] = u;
-      }
-    }
-    return best;
-  }
-
-  const std::vector<Eigen::Vector2d>& uv_;
-  const std::vector<std::array<int32_t, 3>>& tris_;
-  Eigen::Vector2d lo_;
-  double cell_ = 1.0;
-  int nx_ = 1, ny_ = 1;
-  std::vector<int32_t> offset_, entries_;
-};
 
 // Vertices of a pillow (front and back) meshed at edge length `edge` over a region of `area`: an
 // equilateral mesh of edge h has about 2 A / (sqrt(3) h^2) vertices per patch.

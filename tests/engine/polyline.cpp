@@ -1,5 +1,6 @@
 #include "engine/geom/polyline.hpp"
 #include "engine/geom/outline_repair.hpp"
+#include "engine/geom/triangle_locator.hpp"
 
 #include <doctest/doctest.h>
 
@@ -138,4 +139,32 @@ TEST_CASE("a moved outline is repaired into the simple region it winds around, w
   for (auto& p : far) p += Eigen::Vector2d(5000, -7000);
   CHECK(plushie::signed_area(repair_outline(far, 0.2)) == doctest::Approx(100.0).epsilon(0.02));
   CHECK(repair_outline({{0, 0}, {10, 0}, {10, 0.1}, {0, 0.1}}, 1.0).empty());
+}
+
+TEST_CASE("the triangle locator finds the triangle under a point, or the nearest point of the mesh") {
+  using plushie::TriangleLocator;
+  const std::vector<Eigen::Vector2d> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const std::vector<std::array<int32_t, 3>> tris = {{0, 1, 2}, {0, 2, 3}};
+  const TriangleLocator locator(uv, tris, 0.1);
+  auto point_of = [&](const TriangleLocator::Hit& h) {
+    Eigen::Vector2d q(0, 0);
+    for (int c = 0; c < 3; ++c) q += h.weights[c] * uv[tris[h.triangle][c]];
+    return q;
+  };
+  const auto inside = locator.locate({0.8, 0.3});
+  CHECK(inside.triangle == 0);
+  CHECK((point_of(inside) - Eigen::Vector2d(0.8, 0.3)).norm() < 1e-12);
+  CHECK(inside.weights.sum() == doctest::Approx(1.0));
+  const auto upper = locator.locate({0.2, 0.7});
+  CHECK(upper.triangle == 1);
+  // Outside, far from the grid: the nearest point of the mesh, on its right edge or its top corner.
+  const auto right = locator.locate({5.0, 0.5});
+  REQUIRE(right.triangle == 0);
+  CHECK((point_of(right) - Eigen::Vector2d(1.0, 0.5)).norm() < 1e-12);
+  const auto corner = locator.locate({-3.0, 7.0});
+  REQUIRE(corner.triangle >= 0);
+  CHECK((point_of(corner) - Eigen::Vector2d(0.0, 1.0)).norm() < 1e-12);
+  CHECK(locator.locate({std::numeric_limits<double>::quiet_NaN(), 0.0}).triangle == -1);
+  const std::vector<std::array<int32_t, 3>> none;
+  CHECK(TriangleLocator(uv, none, 0.1).locate({0.5, 0.5}).triangle == -1);
 }

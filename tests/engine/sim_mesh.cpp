@@ -1,8 +1,12 @@
 #include "engine/core/sim_mesh.hpp"
 
 #include <doctest/doctest.h>
+#include <tbb/task_arena.h>
 
+#include <cmath>
 #include <set>
+
+#include "engine/geom/surface_smoothing.hpp"
 
 namespace {
 
@@ -71,4 +75,43 @@ TEST_CASE("bad triangles are refused") {
   CHECK_THROWS(m.build_topology());
   m.tri = {{0, 1, 5}};
   CHECK_THROWS(m.build_topology());
+}
+
+TEST_CASE("Taubin smoothing flattens a bump, holds pinned vertices and does not depend on the thread count") {
+  // A 21 x 21 grid in the plane with its middle vertex lifted by 1.
+  const int n = 21;
+  plushie::SimMesh grid;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      grid.x.push_back(float(i));
+      grid.y.push_back(float(j));
+      grid.z.push_back(i == n / 2 && j == n / 2 ? 1.f : 0.f);
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int v = j * n + i;
+      grid.tri.push_back({v, v + 1, v + n + 1});
+      grid.tri.push_back({v, v + n + 1, v + n});
+    }
+  grid.build_topology();
+  const int corner = 0;
+  grid.pinned[corner] = 1;
+  grid.x[corner] = -0.5f;  // a pinned vertex off its place stays there
+  auto smoothed = [&](int threads) {
+    plushie::SimMesh m = grid;
+    tbb::task_arena arena(threads);
+    arena.execute([&] { plushie::smooth_facets(m, 5); });
+    return m;
+  };
+  const plushie::SimMesh one = smoothed(1), two = smoothed(2);
+  const int mid = (n / 2) * n + n / 2;
+  CHECK(one.z[mid] < 0.5f);
+  CHECK(one.z[mid] > 0.0f);
+  CHECK(one.z[mid + 1] > 0.0f);  // spread to its neighbours
+  CHECK(std::abs(one.x[mid] - float(n / 2)) < 1e-5f);  // the grid's symmetry holds the middle in place
+  CHECK(one.x[corner] == -0.5f);
+  CHECK(one.y[corner] == 0.0f);
+  CHECK(one.x == two.x);
+  CHECK(one.y == two.y);
+  CHECK(one.z == two.z);
 }
