@@ -15,10 +15,11 @@
 // its projection and one-level L-BFGS on the tension field (the baselines, on scenes up to N vertices,
 // default 25,000), and ADMM with the hard per-triangle limit (every scene). --solver NAME runs one only.
 //
-//   plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084]
+//   plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N]
 //
 // The design's first op (a create) at each edge length: vertices, wall time, fit steps, the steps that
 // meshed the patch afresh (the refinement from the coarse level is one), solver iterations, and the fit.
+// --coarse-vertices sets CreateParams::coarse_vertices (0: no coarse first level).
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -115,7 +116,7 @@ int stuffed_table(int max_vertices, const char* only) {
   return 0;
 }
 
-int create_table(const char* path, const std::vector<double>& edges) {
+int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params) {
   const Design d = load_design_file(path);
   if (d.ops.empty()) throw InputError(std::string(path) + ": no ops");
   const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$.ops[0]");
@@ -125,7 +126,7 @@ int create_table(const char* path, const std::vector<double>& edges) {
   for (double e : edges) {
     Model m;
     m.edge_length = e;
-    ops::CreateOperation op(stroke, view);
+    ops::CreateOperation op(stroke, view, params);
     const auto t0 = Clock::now();
     const OpReport rep = run_operation(m, op, {});
     std::printf("%-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", e, m.mesh.num_vertices(), ms_since(t0),
@@ -141,13 +142,16 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp(argv[i], "--create")) {
       std::vector<double> edges = {0.27, 0.15, 0.084};
-      for (int j = 1; j + 1 < argc; ++j)
+      ops::CreateParams params;
+      for (int j = 1; j + 1 < argc; ++j) {
         if (!std::strcmp(argv[j], "--edge-lengths")) {
           edges.clear();
           for (char* tok = std::strtok(argv[j + 1], ","); tok; tok = std::strtok(nullptr, ",")) edges.push_back(std::atof(tok));
         }
+        if (!std::strcmp(argv[j], "--coarse-vertices")) params.coarse_vertices = std::atoi(argv[j + 1]);
+      }
       try {
-        return create_table(argv[i + 1], edges);
+        return create_table(argv[i + 1], edges, params);
       } catch (const InputError& e) {
         std::fprintf(stderr, "plushie_bench: %s\n", e.what());
         return 2;
