@@ -5,6 +5,7 @@
 // never touches the document: the session commits only finished, successful results.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -16,14 +17,16 @@ namespace plushie::designer {
 
 struct DocState {
   Design design;
-  Model model;
+  // Shared by the states of the history that did not change it (a texture, the print options): at 200k
+  // vertices a model is about 90 MB, which each undo step would otherwise copy.
+  std::shared_ptr<const Model> model = std::make_shared<const Model>();
   std::vector<OpReport> reports;
 };
 
 class Document {
  public:
   const DocState& state() const { return state_; }
-  const Model& model() const { return state_.model; }
+  const Model& model() const { return *state_.model; }
   bool empty() const { return state_.design.ops.empty(); }
   uint64_t revision() const { return revision_; }  // changes with every commit, undo, redo or replace
 
@@ -51,12 +54,20 @@ class Document {
 
   std::filesystem::path path;  // where save writes by default; empty until saved or opened
   bool dirty = false;          // changed since the last save or open
+  // The undo history keeps its oldest steps only while the models it holds (each counted once) stay
+  // under this many bytes; the step before the current one is always kept.
+  size_t history_budget = size_t(2) << 30;
+  size_t undo_depth() const { return undo_.size(); }
 
  private:
+  void push_undo();
   DocState state_;
   std::vector<DocState> undo_, redo_;
   uint64_t revision_ = 0;
 };
+
+// About how many bytes a model holds (its mesh's arrays and its pattern's patches), for the history's budget.
+size_t approx_bytes(const Model& model);
 
 // Loads a design file and replays it; the textures' relative paths become absolute (from the file's
 // folder). Throws InputError (with the file's name) or NumericalError.

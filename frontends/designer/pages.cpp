@@ -29,7 +29,7 @@ nlohmann::json place_piece(const DocState& state, const print::PrintJob& job, in
   kept.push_back({{"patch", piece.patch_id}, {"page", target}, {"x", std::round(at.x() * 100) / 100},
                   {"y", std::round(at.y() * 100) / 100}, {"rotate", placed.rotation}});
   pr["positions"] = kept;
-  print::make_print_job(state.model, print::read_print_options(pr, "$.print"), "design");  // throws if refused
+  print::make_print_job(*state.model, print::read_print_options(pr, "$.print"), "design");  // throws if refused
   return pr;
 }
 

@@ -126,9 +126,12 @@ TEST_CASE("the document's undo and redo restore whole states, and save writes a 
   // design file's folder, and absolute again after opening it (from wherever the program runs).
   const int32_t front = doc.model().pattern.patches[0].id;
   const auto image = (dir.path / "fabrics" / "gingham.png").string();
+  const Model* shown = &doc.model();
   doc.set_texture(front, image);
   CHECK(doc.state().design.textures.at(front) == image);
+  CHECK(&doc.model() == shown);  // a change that leaves the model shares it with the history, not a copy
   CHECK(doc.undo());
+  CHECK(&doc.model() == shown);
   CHECK(doc.state().design.textures.empty());
   CHECK(doc.state().design.print == print);  // undo took back the texture only
   CHECK(doc.redo());
@@ -375,10 +378,12 @@ TEST_CASE("a piece dragged on the printable pages becomes a manual position the 
   nlohmann::json op = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
   for (const auto& p : test::circle(3.5, 48)) op["stroke"].push_back({p.x(), p.y()});
   DocState st;
-  st.model.edge_length = 0.5;
-  st.reports.push_back(run_design_op(st.model, op, 0, registry, {}));
+  Model model;
+  model.edge_length = 0.5;
+  st.reports.push_back(run_design_op(model, op, 0, registry, {}));
+  st.model = std::make_shared<const Model>(std::move(model));
   st.design.ops.push_back(op);
-  const print::PrintJob job = print::make_print_job(st.model, {}, "t");
+  const print::PrintJob job = print::make_print_job(*st.model, {}, "t");
   REQUIRE_FALSE(job.layout.pages.empty());
   REQUIRE_FALSE(job.layout.pages[0].tile);
   REQUIRE(job.layout.pages[0].items.size() >= 1);
@@ -397,7 +402,7 @@ TEST_CASE("a piece dragged on the printable pages becomes a manual position the 
   CHECK(pr["positions"][0]["page"] == 0);
   CHECK(pr["positions"][0]["x"].get<double>() == doctest::Approx(before.offset.x()).epsilon(0.01));
   // The layout made with the new options puts the piece there.
-  const print::PrintJob again = print::make_print_job(st.model, print::read_print_options(pr, "$.print"), "t");
+  const print::PrintJob again = print::make_print_job(*st.model, print::read_print_options(pr, "$.print"), "t");
   bool found = false;
   for (const auto& item : again.layout.pages[0].items)
     if (again.pieces[item.piece].patch_id == patch) {
@@ -439,4 +444,32 @@ TEST_CASE("the 2D view fills a piece with a coarse mesh of its outline, a piece 
   double area = 0.0;
   for (const auto& t : shape.fill) area += triangle_area(t[0], t[1], t[2]);
   CHECK(area == doctest::Approx(8.0));
+}
+
+TEST_CASE("the undo history drops its oldest models beyond its memory budget, and shared models count once") {
+  const Model pillow = test::pillow(5.0, 0.8);
+  const size_t one = approx_bytes(pillow);
+  CHECK(one > static_cast<size_t>(pillow.mesh.num_vertices()) * 100);  // the arrays are counted
+  Document doc;
+  doc.history_budget = one * 7 / 2;  // room for three models
+  for (int k = 1; k <= 4; ++k) {
+    Model m = pillow;
+    m.mesh.x[0] = static_cast<float>(k);  // tells the states apart
+    doc.commit(nlohmann::json{{"op", "create"}, {"step", k}}, std::move(m), OpReport{});
+  }
+  CHECK(doc.undo_depth() == 4);  // the empty canvas and models 1 to 3
+  // The next step puts model 4 into the history too: the canvas and model 1 go. Images change the
+  // design, not the model: those steps share it and cost the budget nothing.
+  const int32_t front = doc.model().pattern.patches[0].id;
+  for (int k = 0; k < 10; ++k) doc.set_texture(front, "fabric-" + std::to_string(k) + ".png");
+  CHECK(doc.undo_depth() == 12);
+  for (int k = 0; k < 10; ++k) REQUIRE(doc.undo());
+  CHECK(doc.model().mesh.x[0] == 4.0f);
+  CHECK(doc.state().design.textures.empty());
+  CHECK(doc.undo());
+  CHECK(doc.model().mesh.x[0] == 3.0f);
+  CHECK(doc.undo());
+  CHECK(doc.model().mesh.x[0] == 2.0f);
+  CHECK_FALSE(doc.undo());
+  CHECK(doc.state().design.ops.size() == 2);
 }
