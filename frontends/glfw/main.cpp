@@ -133,6 +133,7 @@ struct App {
   std::filesystem::path pending_open, pending_save;
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
+  int calm_frames = 0;  // frames drawn since the last input, document change or surface upload
 };
 
 App* g_app = nullptr;
@@ -142,6 +143,7 @@ int mods_of(int glfw_mods) {
 }
 
 void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
+  g_app->calm_frames = 0;
   ImGui_ImplGlfw_MouseButtonCallback(w, button, action, mods);
   if (g_app->replaying) return;
   double x, y;
@@ -157,6 +159,7 @@ void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
 }
 
 void on_cursor(GLFWwindow* w, double x, double y) {
+  g_app->calm_frames = 0;
   if (g_app->replaying) return;
   InputEvent e;
   e.type = InputEvent::Type::Move;
@@ -165,6 +168,7 @@ void on_cursor(GLFWwindow* w, double x, double y) {
 }
 
 void on_scroll(GLFWwindow* w, double dx, double dy) {
+  g_app->calm_frames = 0;
   ImGui_ImplGlfw_ScrollCallback(w, dx, dy);
   if (g_app->replaying || ImGui::GetIO().WantCaptureMouse) return;
   double x, y;
@@ -177,6 +181,7 @@ void on_scroll(GLFWwindow* w, double dx, double dy) {
 }
 
 void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
+  g_app->calm_frames = 0;
   ImGui_ImplGlfw_KeyCallback(w, key, scancode, action, mods);
   if (g_app->replaying || action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
   InputEvent e;
@@ -1021,7 +1026,13 @@ int main(int argc, char** argv) {
     glfwSetCursorPosCallback(window, on_cursor);
     glfwSetScrollCallback(window, on_scroll);
     glfwSetKeyCallback(window, on_key);
-    glfwSetCharCallback(window, ImGui_ImplGlfw_CharCallback);
+    glfwSetCharCallback(window, [](GLFWwindow* w, unsigned c) {
+      g_app->calm_frames = 0;
+      ImGui_ImplGlfw_CharCallback(w, c);
+    });
+    // A resized or uncovered window is drawn anew (and ImGui's layout settles over a few frames).
+    glfwSetFramebufferSizeCallback(window, [](GLFWwindow*, int, int) { g_app->calm_frames = 0; });
+    glfwSetWindowRefreshCallback(window, [](GLFWwindow*) { g_app->calm_frames = 0; });
     std::string gl_error;
     if (!a.renderer.init(gl_error)) {
       std::cerr << "plushie-gui: " << gl_error << '\n';
@@ -1045,7 +1056,18 @@ int main(int argc, char** argv) {
     int frames_left = 0;
     while (status == 0 && !glfwWindowShouldClose(window)) {
       const auto t0 = Clock::now();
-      glfwPollEvents();
+      // With no operation running, no surface being refined and no input for a few frames, every frame
+      // would be the last one again: wait for input instead (at most half a second, for anything timed).
+      // A software renderer otherwise keeps both cores busy drawing an unchanged window.
+      const auto shown_surface = a.surfaces.latest();
+      const bool refining = a.request_serial > 0 && (!shown_surface || shown_surface->serial < a.request_serial);
+      const bool calm = !a.replaying && !a.session.busy() && !refining && a.calm_frames >= 3 &&
+                        !ImGui::IsAnyItemActive() && !ImGui::IsAnyMouseDown();
+      if (calm) glfwWaitEventsTimeout(0.5);
+      else glfwPollEvents();
+      const uint64_t uploaded_before = a.uploaded_serial;
+      ++a.calm_frames;
+      if (!a.events.empty()) a.calm_frames = 0;
       int ww, wh, fw, fh;
       glfwGetWindowSize(window, &ww, &wh);
       glfwGetFramebufferSize(window, &fw, &fh);
@@ -1092,6 +1114,7 @@ int main(int argc, char** argv) {
       for (const auto& line : a.session.poll()) a.ctl.set_status(line);
       if (a.doc.revision() != a.seen_revision) {
         a.seen_revision = a.doc.revision();
+        a.calm_frames = 0;
         if (!a.replaying) {
           try {
             write_recovery(a.doc, a.recovery);
@@ -1126,6 +1149,7 @@ int main(int argc, char** argv) {
       a.gl_start_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       a.refine_ms = 0.0;
       draw_3d(a, a.ctl.view3d, fh, fb_scale, !screenshot_now.empty());
+      if (a.uploaded_serial != uploaded_before) a.calm_frames = 0;
       a.logic_ms.push_back(a.gl_start_ms + a.refine_ms);
       glViewport(0, 0, fw, fh);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
