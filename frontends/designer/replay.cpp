@@ -171,8 +171,16 @@ ReplayScript parse_replay(std::string_view text) {
         st.folder = e["folder"].get<std::string>();
       }
       s.steps.push_back(st);
+    } else if (e.contains("press")) {
+      params::check_fields(e, {"press"}, p);
+      const auto& b = e["press"];
+      if (!b.is_string() || b.get<std::string>().find('/') == std::string::npos || b.get<std::string>().size() > 200)
+        throw InputError(p + ".press: not a button (\"WINDOW/LABEL\", such as \"toolbar/Save as\")");
+      ReplayStep st = step_of(ReplayStep::Kind::Press);
+      st.path = b.get<std::string>();
+      s.steps.push_back(st);
     } else {
-      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot, texture or dialog)");
+      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot, texture, dialog or press)");
     }
     if (s.steps.size() > kMaxSteps) throw InputError(p + ": more than 200000 events in all");
   }

@@ -12,8 +12,11 @@
 //      {"frames": 30},                                  draw this many frames (the window only)
 //      {"screenshot": "file.png"},                      save the current frame (the window only)
 //      {"texture": "image.png", "piece": 0},            a texture image on a piece ("" removes it)
-//      {"dialog": "open", "folder": "dir"} ]}           show the Open ("open") or Save As ("save-as")
+//      {"dialog": "open", "folder": "dir"},             show the Open ("open") or Save As ("save-as")
 //                                                       dialog, listing `folder` (optional; the window only)
+//      {"press": "toolbar/Save as"} ]}                  click a button of the window's UI: its window's
+//                                                       title (or "toolbar"), a slash, its label (the
+//                                                       window only; a button not on the screen fails)
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -24,11 +27,11 @@
 namespace plushie::designer {
 
 struct ReplayStep {
-  enum class Kind { Input, Wait, Frames, Screenshot, Texture, Dialog } kind = Kind::Input;
+  enum class Kind { Input, Wait, Frames, Screenshot, Texture, Dialog, Press } kind = Kind::Input;
   InputEvent event;
   int frames = 0;      // Frames
   int piece = 0;       // Texture: the piece's index
-  std::string path;    // Screenshot, Texture; Dialog: "open" or "save-as"
+  std::string path;    // Screenshot, Texture; Dialog: "open" or "save-as"; Press: "window/label"
   std::string folder;  // Dialog: the folder to list (empty: the file name box's)
 };
 

@@ -134,9 +134,24 @@ struct App {
   GLFWcursor* hand = nullptr;
   bool hand_on = false;
   int calm_frames = 0;  // frames drawn since the last input, document change or surface upload
+  // The buttons of the last frame and of the one being drawn, by "window/label", where they are: a
+  // replay's {"press": ...} clicks one through ImGui's own input, as the mouse would.
+  std::map<std::string, std::pair<ImVec2, ImVec2>> buttons, buttons_drawn;
+  struct UiMouse {
+    ImVec2 pos;
+    bool down;
+  };
+  std::deque<UiMouse> ui_mouse;  // one per frame: hover, press, release
 };
 
 App* g_app = nullptr;
+
+// ImGui::Button, with where it is drawn remembered for replays.
+bool button(App& a, const std::string& window, const char* label) {
+  const bool pressed = ImGui::Button(label);
+  a.buttons_drawn[window + "/" + label] = {ImGui::GetItemRectMin(), ImGui::GetItemRectMax()};
+  return pressed;
+}
 
 int mods_of(int glfw_mods) {
   return ((glfw_mods & GLFW_MOD_SHIFT) ? kModShift : 0) | ((glfw_mods & GLFW_MOD_CONTROL) ? kModCtrl : 0);
@@ -655,9 +670,9 @@ void draw_dialogs(App& a) {
     ImGui::SetNextWindowSize(ImVec2(520, 420), ImGuiCond_Appearing);
     if (ImGui::BeginPopupModal(title, nullptr)) {
       ImGui::TextUnformatted(a.browser.folder().string().c_str());
-      if (ImGui::Button("Up")) a.browser.up();
+      if (button(a, title, "Up")) a.browser.up();
       ImGui::SameLine();
-      if (ImGui::Button("Refresh")) a.browser.refresh();
+      if (button(a, title, "Refresh")) a.browser.refresh();
       ImGui::BeginChild("entries", ImVec2(0, -3.0f * ImGui::GetFrameHeightWithSpacing()), true);
       std::string picked;  // applied after the loop: entering a folder replaces the listing
       for (const auto& e : a.browser.entries()) {
@@ -673,9 +688,9 @@ void draw_dialogs(App& a) {
       ImGui::SetNextItemWidth(-1.0f);
       if (ImGui::InputTextWithHint("##name", "design.json", name, sizeof name)) a.browse_name = name;
       if (!a.browser.error().empty()) ImGui::TextColored(ImVec4(0.75f, 0.15f, 0.1f, 1.0f), "%s", a.browser.error().c_str());
-      if (ImGui::Button(opening ? "Open" : "Save")) picked = a.browse_name;
+      if (button(a, title, opening ? "Open" : "Save")) picked = a.browse_name;
       ImGui::SameLine();
-      bool done = ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGuiKey_Escape);
+      bool done = button(a, title, "Cancel") || ImGui::IsKeyPressed(ImGuiKey_Escape);
       if (!picked.empty() && a.browser.pick(picked)) {
         std::filesystem::path path = a.browser.chosen();
         if (opening) {
@@ -698,20 +713,20 @@ void draw_dialogs(App& a) {
     }
   }
   // A question about a pending file: `yes` runs it, `no` drops it; either way it is answered.
-  auto ask = [](std::filesystem::path& pending, const char* title, const std::string& text, const char* yes,
-                const char* no, auto&& on_yes) {
+  auto ask = [&a](std::filesystem::path& pending, const char* title, const std::string& text, const char* yes,
+                  const char* no, auto&& on_yes) {
     if (pending.empty()) return;
     ImGui::OpenPopup(title);
     if (!ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
     ImGui::TextUnformatted(text.c_str());
-    if (ImGui::Button(yes)) {
+    if (button(a, title, yes)) {
       const auto path = pending;
       pending.clear();
       on_yes(path);
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button(no)) {
+    if (button(a, title, no)) {
       pending.clear();
       ImGui::CloseCurrentPopup();
     }
@@ -730,11 +745,11 @@ void draw_toolbar(App& a, int width) {
   ImGui::Begin("toolbar", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove);
   const bool busy = a.session.busy();
   ImGui::BeginDisabled(!a.doc.can_undo() && !busy);
-  if (ImGui::Button("Undo")) a.ctl.undo();
+  if (button(a, "toolbar", "Undo")) a.ctl.undo();
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!a.doc.can_redo());
-  if (ImGui::Button("Redo")) a.ctl.redo();
+  if (button(a, "toolbar", "Redo")) a.ctl.redo();
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::SetNextItemWidth(110);
@@ -742,14 +757,14 @@ void draw_toolbar(App& a, int width) {
   std::snprintf(buf, sizeof buf, "%s", a.save_box.c_str());
   if (ImGui::InputText("##file", buf, sizeof buf)) a.save_box = buf;
   ImGui::SameLine();
-  if (ImGui::Button("Save")) a.ctl.save(a.save_box);
+  if (button(a, "toolbar", "Save")) a.ctl.save(a.save_box);
   ImGui::SameLine();
-  if (ImGui::Button("Save as")) start_browse(a, App::Browse::SaveAs);
+  if (button(a, "toolbar", "Save as")) start_browse(a, App::Browse::SaveAs);
   ImGui::SameLine();
-  if (ImGui::Button("Open")) start_browse(a, App::Browse::Open);
+  if (button(a, "toolbar", "Open")) start_browse(a, App::Browse::Open);
   ImGui::SameLine();
   ImGui::BeginDisabled(a.doc.empty());
-  if (ImGui::Button("Export")) {
+  if (button(a, "toolbar", "Export")) {
     try {
       const std::filesystem::path dir = std::filesystem::path(a.save_box).replace_extension("");
       std::filesystem::create_directories(dir);
@@ -781,7 +796,7 @@ void draw_toolbar(App& a, int width) {
   if (ImGui::InputTextWithHint("##texture", "image.png", tbuf, sizeof tbuf)) a.texture_box = tbuf;
   ImGui::SameLine();
   ImGui::BeginDisabled(a.selected_piece < 0 || a.texture_box.empty());
-  if (ImGui::Button("Texture")) {
+  if (button(a, "toolbar", "Texture")) {
     // read it again: it may have changed
     if (auto it = a.textures.find(designer::image_path(a.texture_box)); it != a.textures.end()) {
       a.renderer.delete_texture(it->second);
@@ -792,7 +807,7 @@ void draw_toolbar(App& a, int width) {
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(a.selected_piece < 0);
-  if (ImGui::Button("Colour")) a.ctl.set_texture(static_cast<size_t>(a.selected_piece), "");
+  if (button(a, "toolbar", "Colour")) a.ctl.set_texture(static_cast<size_t>(a.selected_piece), "");
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::SetNextItemWidth(90);
@@ -804,7 +819,7 @@ void draw_toolbar(App& a, int width) {
   ImGui::Checkbox("pages", &a.ctl.show_pages);
   ImGui::EndDisabled();
   ImGui::SameLine();
-  if (ImGui::Button("?")) a.ctl.show_help = !a.ctl.show_help;
+  if (button(a, "toolbar", "?")) a.ctl.show_help = !a.ctl.show_help;
   ImGui::End();
 }
 
@@ -845,7 +860,7 @@ void draw_overlays(App& a, const Viewport& vp) {
     ImGui::OpenPopup("Recover");
     if (ImGui::BeginPopupModal("Recover", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
       ImGui::Text("The last session ended with unsaved work. Restore that design?");
-      if (ImGui::Button("Restore")) {
+      if (button(a, "Recover", "Restore")) {
         try {
           a.doc.replace(open_design(a.recovery, a.registry, {}));
           a.doc.dirty = true;
@@ -858,7 +873,7 @@ void draw_overlays(App& a, const Viewport& vp) {
         ImGui::CloseCurrentPopup();
       }
       ImGui::SameLine();
-      if (ImGui::Button("Discard")) {
+      if (button(a, "Recover", "Discard")) {
         clear_recovery(a.recovery);
         a.offer_recovery = false;
         ImGui::CloseCurrentPopup();
@@ -1090,6 +1105,21 @@ int main(int argc, char** argv) {
             start_browse(a, st.path == "open" ? App::Browse::Open : App::Browse::SaveAs);
             if (!st.folder.empty() && !a.browser.open(st.folder)) a.ctl.set_status(a.browser.error());
           }
+          else if (st.kind == ReplayStep::Kind::Press) {
+            // The button where the last frame drew it: the mouse over it, pressed, released (a frame each).
+            const auto it = a.buttons.find(st.path);
+            if (it == a.buttons.end()) {
+              std::string drawn;
+              for (const auto& [name, rect] : a.buttons) drawn += (drawn.empty() ? "" : ", ") + name;
+              std::cerr << "plushie-gui: replay event " << step << ": no button \"" << st.path
+                        << "\" on the screen (there are: " << drawn << ")\n";
+              status = 1;
+              break;
+            }
+            const ImVec2 at((it->second.first.x + it->second.second.x) / 2, (it->second.first.y + it->second.second.y) / 2);
+            a.ui_mouse = {{at, false}, {at, true}, {at, false}};
+            frames_left = 3;
+          }
           else if (st.kind == ReplayStep::Kind::Screenshot) {
             screenshot_now = st.path;
             ++step;
@@ -1135,6 +1165,12 @@ int main(int argc, char** argv) {
       }
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
+      if (!a.ui_mouse.empty()) {  // a replay's press, after the backend has read the real mouse
+        ImGuiIO& io = ImGui::GetIO();
+        io.MousePos = a.ui_mouse.front().pos;
+        io.MouseDown[0] = a.ui_mouse.front().down;
+        a.ui_mouse.pop_front();
+      }
       ImGui::NewFrame();
       draw_toolbar(a, ww);
       draw_2d(a, view2d);
@@ -1143,6 +1179,8 @@ int main(int argc, char** argv) {
       draw_overlays(a, a.ctl.view3d);
       draw_dialogs(a);
       ImGui::Render();
+      a.buttons.swap(a.buttons_drawn);
+      a.buttons_drawn.clear();
       glViewport(0, 0, fw, fh);
       glClearColor(0.9f, 0.9f, 0.9f, 1.0f);
       glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

@@ -355,6 +355,14 @@ TEST_CASE("replay files are checked with the JSON path of what is wrong") {
   CHECK(d.steps[0].kind == ReplayStep::Kind::Dialog);
   CHECK(d.steps[0].path == "save-as");
   CHECK(d.steps[0].folder == "x");
+  const ReplayScript b = parse_replay(R"({"plushie-replay": 1, "events": [{"press": "toolbar/Save as"}]})");
+  REQUIRE(b.steps.size() == 1);
+  CHECK(b.steps[0].kind == ReplayStep::Kind::Press);
+  CHECK(b.steps[0].path == "toolbar/Save as");
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"press": "Save"}]})"),
+                       doctest::Contains("$.events[0].press: not a button"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"press": 1}]})"),
+                       doctest::Contains("$.events[0].press"), InputError);
 }
 
 TEST_CASE("the shipped replay, played without a window, gives the design that plushie run replays") {

@@ -165,3 +165,35 @@ TEST_CASE("a texture image chosen for a piece is drawn on the model") {
   CAPTURE(paper);
   CHECK(paper > area / 20);
 }
+
+TEST_CASE("the window's own buttons save through the Save as dialog, and saving over a file asks first") {
+  REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
+  test::TempDir dir;
+  const nlohmann::json shipped = nlohmann::json::parse(test::read_file(test::source_path("examples/replays/bear-session.json")));
+  // Save as -> the dialog lists the folder, named design.json -> Save. Then an image on a piece, and the
+  // same again: the file exists now, so the window asks, and Replace writes the design with its image.
+  const nlohmann::json events = {shipped["events"][0], {{"wait", "idle"}},
+                                 {{"press", "toolbar/Save as"}}, {{"frames", 3}},
+                                 {{"press", "Save the design as/Save"}}, {{"frames", 3}},
+                                 {{"texture", "fabric.png"}, {"piece", 0}},
+                                 {{"press", "toolbar/Save as"}}, {{"frames", 3}},
+                                 {{"press", "Save the design as/Save"}}, {{"frames", 3}},
+                                 {{"press", "Replace the file?/Replace"}}, {{"frames", 2}}};
+  std::ofstream(dir.path / "replay.json") << nlohmann::json{{"plushie-replay", 1}, {"window", {1280, 720}}, {"events", events}}.dump();
+  const std::string gui = "cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI "' --replay ";
+  const int rc = run(gui + "replay.json --recovery recovery.json 2> gui.log");
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);
+  REQUIRE(std::filesystem::exists(dir.path / "design.json"));
+  const nlohmann::json saved = nlohmann::json::parse(test::read_file(dir.path / "design.json"));
+  CHECK(saved["ops"].size() == 1);
+  REQUIRE(saved.contains("textures"));  // the second save, after the question
+  CHECK(saved["textures"][0]["image"] == "fabric.png");
+  CHECK(run("cd '" + dir.path.string() + "' && '" PLUSHIE_CLI "' run design.json --out cli-out 2> cli.log") == 0);
+  // A button that is not on the screen fails the replay and says which buttons there are.
+  std::ofstream(dir.path / "bad.json") << R"({"plushie-replay": 1, "events": [{"frames": 2}, {"press": "toolbar/Nope"}]})";
+  CHECK(run(gui + "bad.json --recovery recovery.json 2> bad.log") == 1);
+  const std::string log = test::read_file(dir.path / "bad.log");
+  CHECK(log.find("no button \"toolbar/Nope\"") != std::string::npos);
+  CHECK(log.find("toolbar/Save as") != std::string::npos);
+}
