@@ -452,6 +452,14 @@ TEST_CASE("the 2D view fills a piece with a coarse mesh of its outline, a piece 
   double area = 0.0;
   for (const auto& t : shape.fill) area += triangle_area(t[0], t[1], t[2]);
   CHECK(area == doctest::Approx(8.0));
+  // A folded piece (a fit step's patch may fold): its outline crosses itself, so its own triangles.
+  const std::vector<Eigen::Vector2d> bow = {{0, 0}, {2, 0}, {0, 1}, {-1, 0.5}};  // the second triangle flipped
+  const std::vector<std::array<int32_t, 3>> bow_tris = {{0, 1, 2}, {1, 3, 2}};
+  const Patch folded = Patch::from_triangles(2, "folded", bow, bow_tris, {0, 1, 2, 3});
+  const PieceShape fold_shape = piece_shape(folded);
+  REQUIRE(fold_shape.loops.size() == 1);
+  CHECK_FALSE(is_simple_polygon(fold_shape.loops[0]));
+  CHECK(fold_shape.fill.size() == bow_tris.size());
 }
 
 TEST_CASE("the undo history drops its oldest models beyond its memory budget, and shared models count once") {
