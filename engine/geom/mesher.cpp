@@ -8,7 +8,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
-#include <map>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -70,37 +70,47 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
 }
 
 void split_outline_chords(PlanarMesh& m, std::vector<uint8_t>& on_outline) {
-  // Directed edge (a, b) -> triangle index; a chord has a triangle on both sides.
-  std::map<std::pair<int32_t, int32_t>, int32_t> owner;
+  // Only edges with both ends on the outline can be chords: the triangle of each such directed edge
+  // (a few per outline vertex, where a map of all of a 200k mesh's edges took 0.2 s). A chord has a
+  // triangle on both sides.
+  auto key = [](int32_t u, int32_t v) { return (static_cast<uint64_t>(static_cast<uint32_t>(u)) << 32) | static_cast<uint32_t>(v); };
+  std::unordered_map<uint64_t, int32_t> owner;
   for (int32_t t = 0; t < static_cast<int32_t>(m.triangles.size()); ++t)
-    for (int k = 0; k < 3; ++k) owner[{m.triangles[t][k], m.triangles[t][(k + 1) % 3]}] = t;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t u = m.triangles[t][k], v = m.triangles[t][(k + 1) % 3];
+      if (on_outline[u] && on_outline[v]) owner[key(u, v)] = t;
+    }
   std::vector<std::pair<int32_t, int32_t>> chords;
-  for (const auto& [e, t] : owner)
-    if (e.first < e.second && on_outline[e.first] && on_outline[e.second] && owner.count({e.second, e.first}))
-      chords.push_back(e);
+  for (const auto& [e, t] : owner) {
+    const auto u = static_cast<int32_t>(e >> 32), v = static_cast<int32_t>(e & 0xffffffffu);
+    if (u < v && owner.count(key(v, u))) chords.emplace_back(u, v);
+  }
+  std::sort(chords.begin(), chords.end());  // a fixed order, whatever the hash map's
+  auto third = [&](int32_t t, int32_t u, int32_t v) {
+    for (int32_t w : m.triangles[t])
+      if (w != u && w != v) return w;
+    return -1;
+  };
+  // A triangle's edge to another outline vertex moves with the part of the triangle that keeps it.
+  auto moved = [&](int32_t u, int32_t v, int32_t t) {
+    if (auto it = owner.find(key(u, v)); it != owner.end()) it->second = t;
+  };
   for (const auto& [a, b] : chords) {
-    // Find the current triangles on both sides (earlier splits may have replaced them).
-    auto find = [&](int32_t u, int32_t v) -> int32_t {
-      for (int32_t t = 0; t < static_cast<int32_t>(m.triangles.size()); ++t)
-        for (int k = 0; k < 3; ++k)
-          if (m.triangles[t][k] == u && m.triangles[t][(k + 1) % 3] == v) return t;
-      return -1;
-    };
-    const int32_t t0 = find(a, b), t1 = find(b, a);
-    if (t0 < 0 || t1 < 0) continue;
-    auto third = [&](int32_t t, int32_t u, int32_t v) {
-      for (int32_t w : m.triangles[t])
-        if (w != u && w != v) return w;
-      return -1;
-    };
+    const auto i0 = owner.find(key(a, b)), i1 = owner.find(key(b, a));
+    if (i0 == owner.end() || i1 == owner.end()) continue;
+    const int32_t t0 = i0->second, t1 = i1->second;
     const int32_t c = third(t0, a, b), d = third(t1, b, a);
     const int32_t mid = static_cast<int32_t>(m.vertices.size());
     m.vertices.push_back(0.5 * (m.vertices[a] + m.vertices[b]));
     on_outline.push_back(0);
-    m.triangles[t0] = {a, mid, c};
-    m.triangles[t1] = {b, mid, d};
+    owner.erase(i0);
+    owner.erase(key(b, a));
+    m.triangles[t0] = {a, mid, c};  // keeps c -> a
+    m.triangles[t1] = {b, mid, d};  // keeps d -> b
     m.triangles.push_back({mid, b, c});
+    moved(b, c, static_cast<int32_t>(m.triangles.size()) - 1);
     m.triangles.push_back({mid, a, d});
+    moved(a, d, static_cast<int32_t>(m.triangles.size()) - 1);
   }
 }
 
