@@ -123,11 +123,17 @@ Eigen::AlignedBox2d placed_box(const Piece& piece, const Placement& pl) {
   return {pl.offset, pl.offset + box.sizes()};
 }
 
-Eigen::Vector2d to_page(const Piece& piece, const Placement& pl, const Eigen::Vector2d& uv) {
+PageMap::PageMap(const Piece& piece, const Placement& pl) : turn_(rotation(pl.rotation)), offset_(pl.offset) {
   const Eigen::AlignedBox2d box = turned_box(piece, pl.rotation);
-  const Eigen::Vector2d r = rotation(pl.rotation) * uv;
-  return {r.x() - box.min().x() + pl.offset.x(), box.max().y() - r.y() + pl.offset.y()};
+  corner_ = {box.min().x(), box.max().y()};
 }
+
+Eigen::Vector2d PageMap::operator()(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d r = turn_ * uv;
+  return {r.x() - corner_.x() + offset_.x(), corner_.y() - r.y() + offset_.y()};
+}
+
+Eigen::Vector2d to_page(const Piece& piece, const Placement& pl, const Eigen::Vector2d& uv) { return PageMap(piece, pl)(uv); }
 
 Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
   Layout L;
@@ -286,13 +292,14 @@ static std::vector<Page> tile_grid(const Piece& piece, int index, int rot, bool 
         // Room for the square: away from the strips shared with neighbours (their alignment marks), and
         // either clear of the cut line or inside the sewing line with some margin.
         std::vector<Polyline2> cut, sewing;
+        const PageMap to(piece, pl);
         for (const auto& loop : piece.cut) {
           cut.emplace_back();
-          for (const auto& q : loop) cut.back().push_back(to_page(piece, pl, q));
+          for (const auto& q : loop) cut.back().push_back(to(q));
         }
         for (const auto& loop : piece.sewing) {
           sewing.emplace_back();
-          for (const auto& q : loop) sewing.back().push_back(to_page(piece, pl, q));
+          for (const auto& q : loop) sewing.back().push_back(to(q));
         }
         Eigen::AlignedBox2d room = window;
         if (c > 0) room.min().x() += ov;

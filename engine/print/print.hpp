@@ -157,6 +157,18 @@ struct Layout {
 Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& options);
 // Where a piece point lands on the page of a placement (before any clip).
 Eigen::Vector2d to_page(const Piece& piece, const Placement& placement, const Eigen::Vector2d& uv);
+// The same map made once for a placement, for callers that map many points (to_page finds the piece's
+// turned box each time: over every point of its cut line).
+class PageMap {
+ public:
+  PageMap(const Piece& piece, const Placement& placement);
+  Eigen::Vector2d operator()(const Eigen::Vector2d& uv) const;
+
+ private:
+  Eigen::Matrix2d turn_;
+  Eigen::Vector2d corner_;  // the turned cut box's (min x, max y)
+  Eigen::Vector2d offset_;
+};
 // The piece's cut box on the page.
 Eigen::AlignedBox2d placed_box(const Piece& piece, const Placement& placement);
 

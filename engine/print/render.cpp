@@ -140,8 +140,9 @@ void arrow_head(Painter& P, const Eigen::Vector2d& tip, const Eigen::Vector2d& f
 std::optional<Eigen::Vector2d> label_spot_in_clip(const Piece& piece, const Placement& pl,
                                                   const Eigen::AlignedBox2d& avoid) {
   const Eigen::AlignedBox2d& clip = *pl.clip;
+  const PageMap to(piece, pl);
   const auto room = [&](const Eigen::Vector2d& uv) -> double {
-    const Eigen::Vector2d q = to_page(piece, pl, uv);
+    const Eigen::Vector2d q = to(uv);
     if (!clip.contains(q) || avoid.exteriorDistance(q) < 3.0) return -INFINITY;
     return std::min({q.x() - clip.min().x(), clip.max().x() - q.x(), q.y() - clip.min().y(), clip.max().y() - q.y()});
   };

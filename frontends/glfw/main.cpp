@@ -428,9 +428,10 @@ void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
       const print::Piece& piece = job.pieces[item.piece];
       const Eigen::AlignedBox2d clip = item.clip ? *item.clip : Eigen::AlignedBox2d(Eigen::Vector2d(0, 0), Eigen::Vector2d(W, H));
       dl->PushClipRect(screen(pi, clip.min()), screen(pi, clip.max()), true);
+      const print::PageMap to_page(piece, item);
       auto loop = [&](const Polyline2& l, ImU32 col, float width) {
         std::vector<ImVec2> pts;
-        for (const auto& q : l) pts.push_back(screen(pi, print::to_page(piece, item, q)));
+        for (const auto& q : l) pts.push_back(screen(pi, to_page(q)));
         dl->AddPolyline(pts.data(), int(pts.size()), col, ImDrawFlags_Closed, width);
       };
       const bool dragged = int(pi) == a.drag_page && &item - page.items.data() == a.drag_item;
@@ -441,7 +442,7 @@ void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
       const Eigen::Vector2d shift = dragged ? a.drag_delta : Eigen::Vector2d::Zero();
       auto loop_at = [&](const Polyline2& l, ImU32 col, float width) {
         std::vector<ImVec2> pts;
-        for (const auto& q : l) pts.push_back(screen(pi, print::to_page(piece, item, q) + shift));
+        for (const auto& q : l) pts.push_back(screen(pi, to_page(q) + shift));
         dl->AddPolyline(pts.data(), int(pts.size()), col, ImDrawFlags_Closed, width);
       };
       if (dragged) {
@@ -453,7 +454,7 @@ void draw_pages(App& a, const Viewport& vp, ImDrawList* dl) {
       for (const auto& l : piece.sewing) loop(l, IM_COL32(120, 120, 200, 255), 1.0f);
       for (const auto& side : piece.sides) {
         const std::string num = std::to_string(side.seam_id);
-        dl->AddText(screen(pi, print::to_page(piece, item, side.label_at)), IM_COL32(40, 40, 40, 255), num.c_str());
+        dl->AddText(screen(pi, to_page(side.label_at)), IM_COL32(40, 40, 40, 255), num.c_str());
       }
       dl->PopClipRect();
     }
