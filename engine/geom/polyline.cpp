@@ -353,6 +353,40 @@ PolygonDistance::PolygonDistance(Polyline2 closed) : poly_(std::move(closed)) {
   cell_start_.assign(cells.size() + 1, 0);
   for (size_t c = 0; c < cells.size(); ++c) cell_start_[c + 1] = cell_start_[c] + static_cast<int>(cells[c].size());
   for (const auto& c : cells) cell_edges_.insert(cell_edges_.end(), c.begin(), c.end());
+  hi_ = hi;
+  row_start_.assign(static_cast<size_t>(ny_) + 1, 0);
+  auto rows_of = [&](int i) {
+    const double a = poly_[i].y(), b = poly_[(i + 1) % n].y();
+    return std::pair{std::clamp(static_cast<int>((std::min(a, b) - lo_.y()) / cell_), 0, ny_ - 1),
+                     std::clamp(static_cast<int>((std::max(a, b) - lo_.y()) / cell_), 0, ny_ - 1)};
+  };
+  for (int i = 0; i < n; ++i) {
+    const auto [r0, r1] = rows_of(i);
+    for (int r = r0; r <= r1; ++r) ++row_start_[r + 1];
+  }
+  for (int r = 0; r < ny_; ++r) row_start_[r + 1] += row_start_[r];
+  row_edges_.resize(row_start_[ny_]);
+  std::vector<int> next(row_start_.begin(), row_start_.end() - 1);
+  for (int i = 0; i < n; ++i) {
+    const auto [r0, r1] = rows_of(i);
+    for (int r = r0; r <= r1; ++r) row_edges_[next[r]++] = i;
+  }
+}
+
+bool PolygonDistance::inside(const Eigen::Vector2d& p) const {
+  // Only an edge whose y-span holds p.y can cross the ray, and such an edge is in p's row.
+  if (!(p.y() >= lo_.y() && p.y() <= hi_.y())) return false;
+  const int n = static_cast<int>(poly_.size());
+  const int r = std::clamp(static_cast<int>((p.y() - lo_.y()) / cell_), 0, ny_ - 1);
+  bool in = false;
+  for (int k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+    const int e = row_edges_[k];
+    const auto& a = poly_[(e + 1) % n];  // as point_in_polygon pairs them: a = closed[i], b = closed[i - 1]
+    const auto& b = poly_[e];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
 }
 
 double PolygonDistance::distance(const Eigen::Vector2d& p) const { return (closest_point(p) - p).norm(); }
@@ -378,14 +412,20 @@ Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
   // Grow rings of cells until the ring's inner distance exceeds the best found.
   for (int r = 0;; ++r) {
     if (best < (r - 1) * cell_) break;
+    // The ring's cells only (its two full columns, the top and bottom cell of the others), inside the grid.
     bool any_cell = false;
-    for (int gx = cx - r; gx <= cx + r; ++gx) {
-      for (int gy = cy - r; gy <= cy + r; ++gy) {
-        if (std::max(std::abs(gx - cx), std::abs(gy - cy)) != r) continue;
-        if (gx < 0 || gy < 0 || gx >= nx_ || gy >= ny_) continue;
-        any_cell = true;
-        const int c = gy * nx_ + gx;
-        for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) consider(cell_edges_[k]);
+    auto visit = [&](int gx, int gy) {
+      if (gy < 0 || gy >= ny_) return;
+      any_cell = true;
+      const int c = gy * nx_ + gx;
+      for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) consider(cell_edges_[k]);
+    };
+    for (int gx = std::max(cx - r, 0); gx <= std::min(cx + r, nx_ - 1); ++gx) {
+      if (std::abs(gx - cx) == r) {
+        for (int gy = std::max(cy - r, 0); gy <= std::min(cy + r, ny_ - 1); ++gy) visit(gx, gy);
+      } else {
+        visit(gx, cy - r);
+        visit(gx, cy + r);
       }
     }
     const bool beyond_grid = cx - r < 0 && cy - r < 0 && cx + r >= nx_ && cy + r >= ny_;
@@ -396,7 +436,7 @@ Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
 
 double PolygonDistance::signed_distance(const Eigen::Vector2d& p) const {
   const double d = distance(p);
-  return point_in_polygon(p, poly_) ? d : -d;
+  return inside(p) ? d : -d;
 }
 
 double bend_radius(const Polyline2& poly, const Eigen::Vector2d& p, double reach) {

@@ -61,14 +61,17 @@ class PolygonDistance {
   Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
   // Positive inside the polygon, negative outside.
   double signed_distance(const Eigen::Vector2d& p) const;
+  // point_in_polygon's answer, from the edges of p's row of the grid only (the same test per edge).
+  bool inside(const Eigen::Vector2d& p) const;
   const Polyline2& polygon() const { return poly_; }
 
  private:
   Polyline2 poly_;
-  Eigen::Vector2d lo_;
+  Eigen::Vector2d lo_, hi_;
   double cell_ = 1.0;
   int nx_ = 1, ny_ = 1;
   std::vector<int> cell_start_, cell_edges_;
+  std::vector<int> row_start_, row_edges_;  // per row of cells: the edges whose y-span meets it
 };
 
 // How a closed outline bends around its vertex nearest to p, over `reach` of arc on either side: the

@@ -45,19 +45,27 @@ TriangleLocator::Hit TriangleLocator::locate(const Eigen::Vector2d& p) const {
   for (int ring = 0; ring <= std::max(nx_, ny_); ++ring) {
     // Every triangle nearer than best_d has a cell within this ring, once the ring's inner edge is beyond it.
     if (ring > 0 && (ring - 1) * cell_ > best_d) break;
-    for (int y = cy - ring; y <= cy + ring; ++y)
-      for (int x = cx - ring; x <= cx + ring; ++x) {
-        if (std::max(std::abs(x - cx), std::abs(y - cy)) != ring || x < 0 || y < 0 || x >= nx_ || y >= ny_) continue;
-        const size_t c = static_cast<size_t>(y) * nx_ + x;
-        for (int32_t k = offset_[c]; k < offset_[c + 1]; ++k) {
-          Eigen::Vector3d w(1, 0, 0);
-          const double d = distance(p, tris_[entries_[k]], w);
-          if (d < best_d) {
-            best_d = d;
-            best = {entries_[k], w};
-          }
+    // The ring's cells only (its full top and bottom rows, the two end cells of the others), in the grid.
+    auto visit = [&](int x, int y) {
+      if (x < 0 || x >= nx_) return;
+      const size_t c = static_cast<size_t>(y) * nx_ + x;
+      for (int32_t k = offset_[c]; k < offset_[c + 1]; ++k) {
+        Eigen::Vector3d w(1, 0, 0);
+        const double d = distance(p, tris_[entries_[k]], w);
+        if (d < best_d) {
+          best_d = d;
+          best = {entries_[k], w};
         }
       }
+    };
+    for (int y = std::max(cy - ring, 0); y <= std::min(cy + ring, ny_ - 1); ++y) {
+      if (std::abs(y - cy) == ring) {
+        for (int x = std::max(cx - ring, 0); x <= std::min(cx + ring, nx_ - 1); ++x) visit(x, y);
+      } else {
+        visit(cx - ring, y);
+        visit(cx + ring, y);
+      }
+    }
     if (best_d == 0.0) break;
   }
   return best;

@@ -168,3 +168,31 @@ TEST_CASE("the triangle locator finds the triangle under a point, or the nearest
   const std::vector<std::array<int32_t, 3>> none;
   CHECK(TriangleLocator(uv, none, 0.1).locate({0.5, 0.5}).triangle == -1);
 }
+
+TEST_CASE("the distance grid's inside test answers as point_in_polygon does, on and off the grid") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-14.0, 14.0);
+  std::vector<Polyline2> shapes = {plushie::test::circle(10.0, 400)};
+  // A star with axis-parallel runs and repeated y values: the edge cases of the crossing test.
+  Polyline2 star;
+  for (int i = 0; i < 10; ++i) {
+    const double a = 2 * std::numbers::pi * i / 10, r = i % 2 ? 4.0 : 11.0;
+    star.emplace_back(std::round(r * std::cos(a)), std::round(r * std::sin(a)));
+  }
+  shapes.push_back(star);
+  shapes.push_back({{0, 0}, {6, 0}, {6, 2}, {2, 2}, {2, 4}, {6, 4}, {6, 6}, {0, 6}});
+  for (const auto& shape : shapes) {
+    const plushie::PolygonDistance grid(shape);
+    int inside = 0;
+    for (int k = 0; k < 20000; ++k) {
+      Eigen::Vector2d p(u(rng), u(rng));
+      if (k % 4 == 0) p.y() = shape[k % shape.size()].y();  // on a vertex's height
+      const bool expect = plushie::point_in_polygon(p, shape);
+      REQUIRE(grid.inside(p) == expect);
+      inside += expect;
+    }
+    CHECK(inside > 1000);
+    CHECK_FALSE(grid.inside({std::numeric_limits<double>::quiet_NaN(), 1.0}));
+    CHECK_FALSE(grid.inside({0.0, 1e9}));
+  }
+}
