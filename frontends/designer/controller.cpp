@@ -96,8 +96,10 @@ std::vector<std::vector<Eigen::Vector2d>> Controller::seam_lines() const {
 }
 
 bool Controller::over_seam(const Eigen::Vector2d& px) const {
-  if (doc_.empty() || over_model(px)) return false;
-  return distance_to_polylines(px, seam_lines()) <= kSeamGrabPixels;
+  // The seam lines first: a few hundred points to project, where the model test projects every vertex
+  // (this runs at every mouse move).
+  if (doc_.empty() || distance_to_polylines(px, seam_lines()) > kSeamGrabPixels) return false;
+  return !over_model(px);
 }
 
 void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
