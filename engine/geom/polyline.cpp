@@ -298,20 +298,54 @@ double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed) {
   return best;
 }
 
-std::pair<double, int> narrowest_part(const Polyline2& closed, double skip) {
+std::pair<double, int> narrowest_part(const Polyline2& closed, double skip, double below) {
   const int n = static_cast<int>(closed.size());
   std::vector<double> at(n + 1, 0.0);  // arc length at each vertex, at[n] = perimeter
   for (int i = 0; i < n; ++i) at[i + 1] = at[i] + (closed[(i + 1) % n] - closed[i]).norm();
   const double total = at[n];
   std::pair<double, int> best{INFINITY, -1};
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      // Arc distance from vertex i to the nearer end of edge j, the short way round.
-      auto along = [&](double s) { const double d = std::abs(s - at[i]); return std::min(d, total - d); };
-      if (std::min(along(at[j]), along(at[j + 1])) <= skip) continue;
-      const double d = point_segment_distance(closed[i], closed[j], closed[(j + 1) % n]);
-      if (d < best.first) best = {d, i};
-    }
+  // The distance from vertex i to edge j, unless j is within `skip` of i along the outline.
+  auto width = [&](int i, int j) -> double {
+    // Arc distance from vertex i to the nearer end of edge j, the short way round.
+    auto along = [&](double s) { const double d = std::abs(s - at[i]); return std::min(d, total - d); };
+    if (std::min(along(at[j]), along(at[j + 1])) <= skip) return INFINITY;
+    return point_segment_distance(closed[i], closed[j], closed[(j + 1) % n]);
+  };
+  if (!(below < INFINITY) || n == 0) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (const double d = width(i, j); d < best.first) best = {d, i};
+    return best;
+  }
+  // Edges nearer than `below` to a vertex meet the 3 x 3 cells around it when cells are at least that big.
+  const Eigen::AlignedBox2d box = bounding_box(closed);
+  const double cell = std::max({below, box.sizes().maxCoeff() / 2048.0, 1e-12});
+  const int nx = static_cast<int>(box.sizes().x() / cell) + 1, ny = static_cast<int>(box.sizes().y() / cell) + 1;
+  auto cell_of = [&](double v, double lo, int count) {
+    return std::clamp(static_cast<int>(std::floor((v - lo) / cell)), 0, count - 1);
+  };
+  std::vector<int> start(static_cast<size_t>(nx) * ny + 1, 0), edges;
+  auto cells_of_edge = [&](int j, auto&& visit) {
+    const Eigen::Vector2d a = closed[j], b = closed[(j + 1) % n];
+    for (int y = cell_of(std::min(a.y(), b.y()), box.min().y(), ny); y <= cell_of(std::max(a.y(), b.y()), box.min().y(), ny); ++y)
+      for (int x = cell_of(std::min(a.x(), b.x()), box.min().x(), nx); x <= cell_of(std::max(a.x(), b.x()), box.min().x(), nx); ++x)
+        visit(static_cast<size_t>(y) * nx + x);
+  };
+  for (int j = 0; j < n; ++j) cells_of_edge(j, [&](size_t c) { ++start[c + 1]; });
+  for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  edges.resize(start.back());
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for (int j = 0; j < n; ++j) cells_of_edge(j, [&](size_t c) { edges[next[c]++] = j; });
+  for (int i = 0; i < n; ++i) {
+    const int cx = cell_of(closed[i].x(), box.min().x(), nx), cy = cell_of(closed[i].y(), box.min().y(), ny);
+    double nearest = INFINITY;  // the minimum over the same edges as the full search, where it is below
+    for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y)
+      for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx - 1); ++x) {
+        const size_t c = static_cast<size_t>(y) * nx + x;
+        for (int k = start[c]; k < start[c + 1]; ++k) nearest = std::min(nearest, width(i, edges[k]));
+      }
+    if (nearest < below && nearest < best.first) best = {nearest, i};
+  }
   return best;
 }
 

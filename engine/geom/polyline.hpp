@@ -48,7 +48,10 @@ double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
 // The narrowest place of a closed polygon: the smallest distance from a vertex to an edge that lies more
 // than `skip` away from it along the outline (nearer edges are the same side of the shape, not the
 // opposite one). Returns the distance and the vertex; {inf, -1} when no edge is that far along.
-std::pair<double, int> narrowest_part(const Polyline2& closed, double skip);
+// With `below` finite, only parts narrower than it are looked for (on a grid of that size: linear in the
+// outline, where all pairs cost 9M distances at 3,000 points): the same answer when it is below, else
+// {inf, -1}.
+std::pair<double, int> narrowest_part(const Polyline2& closed, double skip, double below = INFINITY);
 // One pass of (1/4, 1/2, 1/4) smoothing of a closed polyline, blended by `weight` in [0, 1].
 Polyline2 smooth_closed(const Polyline2& closed, double weight);
 

@@ -171,7 +171,7 @@ void CreateOperation::construct(Model& model) {
                        " cm; draw it wider or set a smaller edge_length");
     // A part much narrower than an edge makes the mesher refine down to its width (vertex counts
     // explode) and cannot be sewn at this resolution anyway.
-    const auto [width, where] = narrowest_part(outline, 2.0 * edge);
+    const auto [width, where] = narrowest_part(outline, 2.0 * edge, 0.25 * edge);
     if (width < 0.25 * edge) {
       const Eigen::Vector2d at = outline[static_cast<size_t>(where)];
       throw InputError("the stroke has a part only " + std::to_string(width) + " cm wide near (" +
@@ -401,7 +401,7 @@ bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& m
     Polyline2 outline = repair_outline(moved_outline, 0.5 * pattern_edge_);
     if (outline.size() < 3) return false;
     outline = resample_closed(outline, pattern_edge_, 12);
-    if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_).first < 0.25 * pattern_edge_)
+    if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_, 0.25 * pattern_edge_).first < 0.25 * pattern_edge_)
       return false;
     const size_t budget = mesher_budget(signed_area(outline), pattern_edge_, outline.size());
     pm = mesh_polygon(outline, pattern_edge_, budget);

@@ -196,3 +196,35 @@ TEST_CASE("the distance grid's inside test answers as point_in_polygon does, on 
     CHECK_FALSE(grid.inside({0.0, 1e9}));
   }
 }
+
+TEST_CASE("the narrowest part below a width is the full search's answer, found on a grid") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> wobble(-0.3, 0.3);
+  int found = 0, none = 0;
+  for (int shape = 0; shape < 6; ++shape) {
+    // A dumbbell whose neck narrows from shape to shape, with a wobbly outline.
+    Polyline2 p;
+    const double neck = 0.05 + 0.25 * shape;
+    for (int i = 0; i < 600; ++i) {
+      const double a = 2 * std::numbers::pi * i / 600;
+      const double r = 3.0 + wobble(rng) * 0.01;
+      const double squeeze = 1.0 - (1.0 - neck / 3.0) * std::exp(-std::pow(std::cos(a) * 4.0, 2));
+      p.emplace_back(2.0 * r * std::cos(a), r * std::sin(a) * squeeze);
+    }
+    const auto full = plushie::narrowest_part(p, 0.2);
+    for (double below : {0.1, 0.5, 1.0, 2.0}) {
+      const auto fast = plushie::narrowest_part(p, 0.2, below);
+      if (full.first < below) {
+        ++found;
+        CHECK(fast.first == full.first);
+        CHECK(fast.second == full.second);
+      } else {
+        ++none;
+        CHECK(fast.first == INFINITY);
+        CHECK(fast.second == -1);
+      }
+    }
+  }
+  CHECK(found >= 6);  // both answers were asked for
+  CHECK(none >= 6);
+}
