@@ -668,6 +668,30 @@ FitStatus CreateOperation::fit_step(Model& model) {
   if (!relaxer_) relaxer_.emplace(front.num_vertices(), tris, front.boundary_flags());
   // Outline vertices blamed for a fold this close to it: about 2.3 of the mesh's edges (on the coarse level too).
   const double reach = 3.0 * model.edge_length * pattern_edge_ / fine_pattern_edge_;
+  // The outline points by cells `reach` wide: the 3 x 3 cells around a place hold every point nearer
+  // than reach (a fold blames those; a scan of the whole outline per folded triangle was quadratic).
+  Eigen::AlignedBox2d rim_box;
+  for (const auto& o : outline0) rim_box.extend(o);
+  const double rim_cell = std::max({reach, rim_box.sizes().maxCoeff() / 1024.0, 1e-12});
+  const int rim_nx = nr > 0 ? static_cast<int>(rim_box.sizes().x() / rim_cell) + 1 : 1;
+  const int rim_ny = nr > 0 ? static_cast<int>(rim_box.sizes().y() / rim_cell) + 1 : 1;
+  auto rim_cell_of = [&](const Eigen::Vector2d& q) {
+    return std::pair{std::clamp(static_cast<int>(std::floor((q.x() - rim_box.min().x()) / rim_cell)), 0, rim_nx - 1),
+                     std::clamp(static_cast<int>(std::floor((q.y() - rim_box.min().y()) / rim_cell)), 0, rim_ny - 1)};
+  };
+  std::vector<int32_t> rim_start(static_cast<size_t>(rim_nx) * rim_ny + 1, 0), rim_points(nr);
+  for (size_t k = 0; k < nr; ++k) {
+    const auto [x, y] = rim_cell_of(outline0[k]);
+    ++rim_start[static_cast<size_t>(y) * rim_nx + x + 1];
+  }
+  for (size_t c = 1; c < rim_start.size(); ++c) rim_start[c] += rim_start[c - 1];
+  {
+    std::vector<int32_t> next(rim_start.begin(), rim_start.end() - 1);
+    for (size_t k = 0; k < nr; ++k) {
+      const auto [x, y] = rim_cell_of(outline0[k]);
+      rim_points[next[static_cast<size_t>(y) * rim_nx + x]++] = static_cast<int32_t>(k);
+    }
+  }
   std::vector<double> scale(nr, 1.0);
   std::vector<Eigen::Vector2d> full_outline, full_uv;  // the whole move, for a remeshing step
   constexpr int kHalvingAttempts = 6, kFreezingAttempts = 10, kAttempts = 16;
@@ -692,8 +716,15 @@ FitStatus CreateOperation::fit_step(Model& model) {
         if (a > 0 && a >= floor) continue;
         ok = false;
         const Eigen::Vector2d c = (uv0[t[0]] + uv0[t[1]] + uv0[t[2]]) / 3.0;
-        for (size_t k = 0; k < nr; ++k)
-          if ((outline0[k] - c).norm() < reach) blame[k] = 1;
+        if (c.allFinite()) {
+          const auto [cx, cy] = rim_cell_of(c);
+          for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, rim_ny - 1); ++y)
+            for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, rim_nx - 1); ++x) {
+              const size_t cell = static_cast<size_t>(y) * rim_nx + x;
+              for (int32_t j = rim_start[cell]; j < rim_start[cell + 1]; ++j)
+                if ((outline0[rim_points[j]] - c).norm() < reach) blame[rim_points[j]] = 1;
+            }
+        }
         for (int32_t v : t)
           if (rim_slot[v] >= 0) blame[rim_slot[v]] = 1;
       }
