@@ -247,6 +247,17 @@ unsigned texture_of(App& a, int32_t patch_id) {
   return it == images.end() ? 0 : texture_for(a, it->second);
 }
 
+// The document's pieces as the views draw them (outline, coarse fill, (u, v) box), made once per revision.
+const std::vector<designer::PieceShape>& piece_shapes(App& a) {
+  const auto& patches = a.doc.model().pattern.patches;
+  if (a.shapes_revision != a.doc.revision() || a.piece_shapes.size() != patches.size()) {
+    a.piece_shapes.clear();
+    for (const Patch& p : patches) a.piece_shapes.push_back(designer::piece_shape(p));
+    a.shapes_revision = a.doc.revision();
+  }
+  return a.piece_shapes;
+}
+
 // sync: wait for the display surface of the newest shape (screenshots), else draw the newest one made.
 void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = false) {
   auto live = a.session.live();
@@ -320,7 +331,9 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
   if (shown->doc_revision == a.doc.revision() && !shown->uvs.empty()) {
     uint32_t first = 0;
     const uint32_t scale = 1u << (2 * shown->level);
-    for (const Patch& p : doc_model.pattern.patches) {
+    const auto& patches = doc_model.pattern.patches;
+    for (size_t pi = 0; pi < patches.size(); ++pi) {
+      const Patch& p = patches[pi];
       const uint32_t count = static_cast<uint32_t>(p.num_triangles()) * scale;
       const unsigned tex = texture_of(a, p.id);
       if (tex) {
@@ -328,12 +341,11 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync = 
         r.first_face = first;
         r.face_count = count;
         r.texture = tex;
-        Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-        for (const auto& q : p.all_uv()) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-        r.uv_min[0] = float(lo.x());
-        r.uv_min[1] = float(lo.y());
-        r.uv_size[0] = float(std::max(hi.x() - lo.x(), 1e-6));
-        r.uv_size[1] = float(std::max(hi.y() - lo.y(), 1e-6));
+        const Eigen::AlignedBox2d& box = piece_shapes(a)[pi].box;
+        r.uv_min[0] = float(box.min().x());
+        r.uv_min[1] = float(box.min().y());
+        r.uv_size[0] = float(std::max(box.sizes().x(), 1e-6));
+        r.uv_size[1] = float(std::max(box.sizes().y(), 1e-6));
         textured.push_back(r);
       }
       first += count;
@@ -495,12 +507,7 @@ void draw_2d(App& a, const Viewport& vp) {
     ImGui::End();
     return;
   }
-  if (a.shapes_revision != a.doc.revision() || a.piece_shapes.size() != patches.size()) {
-    a.piece_shapes.clear();
-    for (const Patch& p : patches) a.piece_shapes.push_back(designer::piece_shape(p));
-    a.shapes_revision = a.doc.revision();
-  }
-  const auto& shapes = a.piece_shapes;
+  const auto& shapes = piece_shapes(a);
   if (a.laid_out_revision != a.doc.revision() && a.piece_offset.size() != patches.size()) {
     // Automatic layout: pieces in a row, left to right, with a 2 cm gap.
     a.piece_offset.clear();
