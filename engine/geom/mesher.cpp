@@ -66,7 +66,55 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
     }
   }
   split_outline_chords(out, on_outline);
+  order_for_locality(out);
   return out;
+}
+
+void order_for_locality(PlanarMesh& m) {
+  const size_t n = m.vertices.size();
+  if (n == 0) return;
+  Eigen::Vector2d lo = m.vertices[0], hi = m.vertices[0];
+  for (const auto& p : m.vertices) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-300});
+  // The point's cell on a 2^16 x 2^16 grid along a Hilbert curve: neighbours on the curve are
+  // neighbours in the plane, so a face's corners lie close together in every per-vertex array.
+  auto hilbert = [&](const Eigen::Vector2d& p) {
+    constexpr uint32_t side = 1u << 16;
+    uint32_t x = static_cast<uint32_t>(std::clamp((p.x() - lo.x()) / span * (side - 1), 0.0, side - 1.0));
+    uint32_t y = static_cast<uint32_t>(std::clamp((p.y() - lo.y()) / span * (side - 1), 0.0, side - 1.0));
+    uint64_t d = 0;
+    for (uint32_t s = side / 2; s > 0; s /= 2) {
+      const uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+      d += static_cast<uint64_t>(s) * s * ((3 * rx) ^ ry);
+      if (ry == 0) {
+        if (rx == 1) {
+          x = side - 1 - x;
+          y = side - 1 - y;
+        }
+        std::swap(x, y);
+      }
+    }
+    return d;
+  };
+  std::vector<std::pair<uint64_t, int32_t>> keyed(n);
+  for (size_t i = 0; i < n; ++i) keyed[i] = {hilbert(m.vertices[i]), static_cast<int32_t>(i)};
+  std::sort(keyed.begin(), keyed.end());  // ties (one cell) by old index: the order is deterministic
+  std::vector<int32_t> new_of(n);
+  std::vector<Eigen::Vector2d> vertices(n);
+  for (size_t i = 0; i < n; ++i) {
+    new_of[keyed[i].second] = static_cast<int32_t>(i);
+    vertices[i] = m.vertices[keyed[i].second];
+  }
+  m.vertices = std::move(vertices);
+  for (auto& t : m.triangles)
+    for (int32_t& v : t) v = new_of[v];
+  // Faces by their smallest corner, which keeps each one's corners (rotated, not reflected) in place.
+  std::stable_sort(m.triangles.begin(), m.triangles.end(), [](const auto& a, const auto& b) {
+    return std::min({a[0], a[1], a[2]}) < std::min({b[0], b[1], b[2]});
+  });
 }
 
 void split_outline_chords(PlanarMesh& m, std::vector<uint8_t>& on_outline) {

@@ -23,6 +23,11 @@ struct PlanarMesh {
 PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge,
                         size_t max_vertices = SIZE_MAX);
 
+// Renumbers the vertices along a Hilbert curve over the plane and sorts the triangles by their first
+// vertex in that order, so that the solver's per-vertex and per-face passes read memory nearly in order.
+// The mesh itself (points, triangles, their orientation) is unchanged.
+void order_for_locality(PlanarMesh& mesh);
+
 // Splits every interior edge whose two ends lie on the outline (`on_outline`, resized with the mesh).
 void split_outline_chords(PlanarMesh& mesh, std::vector<uint8_t>& on_outline);
 

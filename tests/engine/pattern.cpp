@@ -2,6 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <numeric>
+
 #include "engine/core/model.hpp"
 #include "engine/geom/laplacian.hpp"
 #include "engine/geom/mesher.hpp"
@@ -21,6 +24,56 @@ TEST_CASE("the mesher covers the region at the requested size") {
   }
   CHECK(area == doctest::Approx(signed_area(c)).epsilon(1e-9));
   CHECK(longest <= 0.5 * 1.01);
+}
+
+TEST_CASE("the mesher's vertex order follows the plane, and reordering keeps the mesh") {
+  PlanarMesh m = mesh_polygon(test::circle(5.0, 80), 0.2);
+  const int32_t n = static_cast<int32_t>(m.vertices.size());
+  REQUIRE(n > 1000);
+  // The same triangles as point triples, each turned to start at its smallest point.
+  auto triples = [](const PlanarMesh& pm) {
+    std::vector<std::array<double, 6>> out;
+    for (const auto& t : pm.triangles) {
+      int k = 0;
+      for (int i = 1; i < 3; ++i)
+        if (std::pair{pm.vertices[t[i]].x(), pm.vertices[t[i]].y()} < std::pair{pm.vertices[t[k]].x(), pm.vertices[t[k]].y()}) k = i;
+      std::array<double, 6> r;
+      for (int i = 0; i < 3; ++i) {
+        r[2 * i] = pm.vertices[t[(k + i) % 3]].x();
+        r[2 * i + 1] = pm.vertices[t[(k + i) % 3]].y();
+      }
+      out.push_back(r);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  // Mean index distance between the ends of each triangle's edges.
+  auto spread = [](const PlanarMesh& pm) {
+    double sum = 0;
+    for (const auto& t : pm.triangles)
+      for (int k = 0; k < 3; ++k) sum += std::abs(t[k] - t[(k + 1) % 3]);
+    return sum / (3.0 * pm.triangles.size());
+  };
+  CHECK(spread(m) < 0.02 * n);
+  // Scramble the numbering (a fixed permutation), then order it again.
+  PlanarMesh scrambled = m;
+  std::vector<int32_t> to(n);
+  for (int32_t i = 0; i < n; ++i) to[i] = static_cast<int32_t>((static_cast<int64_t>(i) * 7919) % n);
+  REQUIRE(std::gcd(7919, n) == 1);
+  for (int32_t i = 0; i < n; ++i) scrambled.vertices[to[i]] = m.vertices[i];
+  for (auto& t : scrambled.triangles)
+    for (int32_t& v : t) v = to[v];
+  std::reverse(scrambled.triangles.begin(), scrambled.triangles.end());
+  CHECK(spread(scrambled) > 0.2 * n);
+  PlanarMesh ordered = scrambled;
+  order_for_locality(ordered);
+  CHECK(spread(ordered) < 0.02 * n);
+  CHECK(triples(ordered) == triples(m));
+  for (size_t f = 1; f < ordered.triangles.size(); ++f) {
+    const auto& a = ordered.triangles[f - 1];
+    const auto& b = ordered.triangles[f];
+    CHECK(std::min({a[0], a[1], a[2]}) <= std::min({b[0], b[1], b[2]}));
+  }
 }
 
 TEST_CASE("patch boundary loops run counter-clockwise and validity is checked") {

@@ -65,7 +65,11 @@ TEST_CASE("refined vertices keep their index, edge children follow, and faces ke
     for (int k = 0; k < 3; ++k) c += at(s.positions(), s.triangles()[3 * f + k]) / 3.0;
     const auto& t = m.mesh.tri[f >> 4];
     const Eigen::Vector3d parent = (vertex(m, t[0]) + vertex(m, t[1]) + vertex(m, t[2])) / 3.0;
-    CHECK((c - parent).norm() < 0.6 * h);
+    // A corner's sub-face lies towards that corner: within the parent's reach from its centroid (a
+    // long thin parent reaches further than a mean edge), plus what the smoothing moves.
+    double reach = 0.0;
+    for (int k = 0; k < 3; ++k) reach = std::max(reach, (vertex(m, t[k]) - parent).norm());
+    CHECK((c - parent).norm() < 0.6 * reach + 0.2 * h);
   }
   // The level is capped by the triangle budget.
   s.update(m.mesh, Eigen::Vector3d::Zero(), 3, nullptr, 16 * int64_t(m.mesh.num_faces()));
