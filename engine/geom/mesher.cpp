@@ -81,10 +81,15 @@ void order_for_locality(PlanarMesh& m) {
   const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-300});
   // The point's cell on a 2^16 x 2^16 grid along a Hilbert curve: neighbours on the curve are
   // neighbours in the plane, so a face's corners lie close together in every per-vertex array.
+  constexpr uint32_t side = 1u << 16;
+  // A coordinate's cell; a non-finite one (never from the mesher, but this is a public function) to 0
+  // instead of an undefined conversion.
+  auto cell = [&](double t, double from) {
+    const double c = (t - from) / span * (side - 1);
+    return c > 0.0 ? (c < side - 1.0 ? static_cast<uint32_t>(c) : side - 1) : 0u;
+  };
   auto hilbert = [&](const Eigen::Vector2d& p) {
-    constexpr uint32_t side = 1u << 16;
-    uint32_t x = static_cast<uint32_t>(std::clamp((p.x() - lo.x()) / span * (side - 1), 0.0, side - 1.0));
-    uint32_t y = static_cast<uint32_t>(std::clamp((p.y() - lo.y()) / span * (side - 1), 0.0, side - 1.0));
+    uint32_t x = cell(p.x(), lo.x()), y = cell(p.y(), lo.y());
     uint64_t d = 0;
     for (uint32_t s = side / 2; s > 0; s /= 2) {
       const uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;

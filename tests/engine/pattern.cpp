@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "engine/core/model.hpp"
@@ -74,6 +75,12 @@ TEST_CASE("the mesher's vertex order follows the plane, and reordering keeps the
     const auto& b = ordered.triangles[f];
     CHECK(std::min({a[0], a[1], a[2]}) <= std::min({b[0], b[1], b[2]}));
   }
+  // A point that is not finite is ordered somewhere, not converted out of range.
+  PlanarMesh odd = m;
+  odd.vertices[n / 2] = Eigen::Vector2d(std::nan(""), 1.0);
+  order_for_locality(odd);
+  CHECK(odd.vertices.size() == m.vertices.size());
+  CHECK(std::count_if(odd.vertices.begin(), odd.vertices.end(), [](const auto& p) { return !p.allFinite(); }) == 1);
 }
 
 TEST_CASE("patch boundary loops run counter-clockwise and validity is checked") {
