@@ -116,7 +116,7 @@ int stuffed_table(int max_vertices, const char* only) {
   return 0;
 }
 
-int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params) {
+int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params, bool log_steps) {
   const Design d = load_design_file(path);
   if (d.ops.empty()) throw InputError(std::string(path) + ": no ops");
   const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$.ops[0]");
@@ -128,7 +128,11 @@ int create_table(const char* path, const std::vector<double>& edges, const ops::
     m.edge_length = e;
     ops::CreateOperation op(stroke, view, params);
     const auto t0 = Clock::now();
-    const OpReport rep = run_operation(m, op, {});
+    RunOptions options;
+    // --log: each fit step's line (gaps, solver steps so far, vertices, seconds) on stderr, to see
+    // where a create's time goes: the coarse level's steps, the refinement, the fine level's.
+    if (log_steps) options.log = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
+    const OpReport rep = run_operation(m, op, options);
     std::printf("%-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", e, m.mesh.num_vertices(), ms_since(t0),
                 rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles), rep.converged ? "yes" : "no",
                 rep.error_mean, rep.error_max);
@@ -151,7 +155,9 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[j], "--coarse-vertices")) params.coarse_vertices = std::atoi(argv[j + 1]);
       }
       try {
-        return create_table(argv[i + 1], edges, params);
+        bool log_steps = false;
+        for (int j = 1; j < argc; ++j) log_steps = log_steps || !std::strcmp(argv[j], "--log");
+        return create_table(argv[i + 1], edges, params, log_steps);
       } catch (const InputError& e) {
         std::fprintf(stderr, "plushie_bench: %s\n", e.what());
         return 2;
@@ -178,7 +184,10 @@ int main(int argc, char** argv) {
       threads.clear();
       for (char* tok = std::strtok(argv[++i], ","); tok; tok = std::strtok(nullptr, ",")) threads.push_back(std::atoi(tok));
     } else {
-      std::fprintf(stderr, "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n");
+      std::fprintf(stderr,
+                   "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n"
+                   "       plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N] [--log]\n"
+                   "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n");
       return 2;
     }
   }

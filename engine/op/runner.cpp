@@ -17,12 +17,16 @@ namespace flow = tbb::flow;
 
 namespace {
 
-std::string fit_line(std::string_view name, const RunProgress& p, const FitStatus& s) {
+// One fit step's progress: its gaps, the solver steps so far, the model's size (a fit may remesh it)
+// and the time since the operation began.
+std::string fit_line(std::string_view name, const RunProgress& p, const FitStatus& s, int32_t vertices, double seconds) {
   std::ostringstream out;
   out.setf(std::ios::fixed);
   out.precision(3);
   out << name << ": fit " << p.fit_iterations << ": error mean " << s.error_mean << " cm, max " << s.error_max
-      << " cm, " << p.cycles << " cycles";
+      << " cm, " << p.cycles << " cycles, " << vertices << " vertices, ";
+  out.precision(2);
+  out << seconds << " s";
   if (s.done) out << (s.converged ? " (converged)" : " (stopped)");
   return out.str();
 }
@@ -116,7 +120,9 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
       last = op.fit(work);
       progress.error_mean = last.error_mean;
       progress.error_max = last.error_max;
-      if (options.log) options.log(fit_line(op.name(), progress, last));
+      if (options.log)
+        options.log(fit_line(op.name(), progress, last, work.mesh.num_vertices(),
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
       if (last.done) {
         finished = true;
         return;

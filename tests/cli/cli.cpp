@@ -74,6 +74,12 @@ TEST_CASE("run writes the four outputs and they agree with each other") {
   for (const auto& e : fs::directory_iterator(out)) CHECK(e.path().filename().string().front() != '.');  // no temporaries
 
   const auto verts = obj_vertices(test::read_file(out / "model.obj"));
+  // Each fit line names the model's size; the last one is the written model's.
+  const size_t last_fit = r.err.rfind("create: fit ");
+  REQUIRE(last_fit != std::string::npos);
+  const std::string last_line = r.err.substr(last_fit, r.err.find('\n', last_fit) - last_fit);
+  CHECK(last_line.find(", " + std::to_string(verts.size()) + " vertices, ") != std::string::npos);
+  CHECK(last_line.find(" s (converged)") != std::string::npos);
   const auto pattern = nlohmann::json::parse(test::read_file(out / "pattern.json"));
   CHECK(pattern["format"] == "plushie-pattern");
   CHECK(pattern["units"] == "cm");
