@@ -425,23 +425,27 @@ bool PolygonDistance::inside(const Eigen::Vector2d& p) const {
 
 double PolygonDistance::distance(const Eigen::Vector2d& p) const { return (closest_point(p) - p).norm(); }
 
-Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
+Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const { return closest(p).second; }
+
+std::pair<int, Eigen::Vector2d> PolygonDistance::closest(const Eigen::Vector2d& p) const {
   const int n = static_cast<int>(poly_.size());
   const int cx = static_cast<int>(std::floor((p.x() - lo_.x()) / cell_));
   const int cy = static_cast<int>(std::floor((p.y() - lo_.y()) / cell_));
   double best = INFINITY;
   Eigen::Vector2d best_q = poly_[0];
+  int best_edge = 0;
   auto consider = [&](int i) {
     const Eigen::Vector2d q = closest_on_segment(p, poly_[i], poly_[(i + 1) % n]);
     const double d = (q - p).norm();
     if (d < best) {
       best = d;
       best_q = q;
+      best_edge = i;
     }
   };
   if (cx < -2 || cy < -2 || cx > nx_ + 1 || cy > ny_ + 1) {
     for (int i = 0; i < n; ++i) consider(i);
-    return best_q;
+    return {best_edge, best_q};
   }
   // Grow rings of cells until the ring's inner distance exceeds the best found.
   for (int r = 0;; ++r) {
@@ -465,7 +469,7 @@ Eigen::Vector2d PolygonDistance::closest_point(const Eigen::Vector2d& p) const {
     const bool beyond_grid = cx - r < 0 && cy - r < 0 && cx + r >= nx_ && cy + r >= ny_;
     if (!any_cell && beyond_grid) break;
   }
-  return best_q;
+  return {best_edge, best_q};
 }
 
 double PolygonDistance::signed_distance(const Eigen::Vector2d& p) const {

@@ -3,6 +3,7 @@
 // repeating the first point.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <utility>
 #include <vector>
 
 namespace plushie {
@@ -62,6 +63,8 @@ class PolygonDistance {
   explicit PolygonDistance(Polyline2 closed);
   double distance(const Eigen::Vector2d& p) const;
   Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
+  // The index i of the edge (polygon[i], polygon[i + 1]) that holds the closest point, and that point.
+  std::pair<int, Eigen::Vector2d> closest(const Eigen::Vector2d& p) const;
   // Positive inside the polygon, negative outside.
   double signed_distance(const Eigen::Vector2d& p) const;
   // point_in_polygon's answer, from the edges of p's row of the grid only (the same test per edge).

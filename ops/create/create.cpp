@@ -567,15 +567,23 @@ FitStatus CreateOperation::fit_step(Model& model) {
   }
   st.error_mean /= static_cast<double>(rim_.size());
   // The rim may lie on the stroke everywhere and still leave part of it unreached (the tip of a narrow
-  // notch or spike): the largest gap is taken both ways.
+  // part or spike): the largest gap is taken both ways. A rim point's own gap, to the nearest stroke,
+  // misses that: at the short end of a narrow tail the stroke's sides are half its width away, its tip
+  // centimetres. So the rim vertex nearest to an unreached stroke point grows by that point's distance.
   {
     const PolygonDistance rim_distance(rim2d);
+    const size_t nr = rim2d.size();
     for (const auto& q : target_->polygon()) {
-      const double d = rim_distance.distance(q);
+      const auto [edge, c] = rim_distance.closest(q);
+      const double d = (c - q).norm();
       if (d > st.error_max) {
         st.error_max = d;
         worst_point_ = q;
       }
+      if (rim_distance.inside(q)) continue;
+      const size_t a = static_cast<size_t>(edge), b = (a + 1) % nr;
+      const size_t k = (rim2d[a] - c).squaredNorm() <= (rim2d[b] - c).squaredNorm() ? a : b;
+      gap[k] = std::max(gap[k], d);
     }
   }
 

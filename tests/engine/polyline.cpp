@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <limits>
 #include <random>
 
@@ -195,6 +196,35 @@ TEST_CASE("the distance grid's inside test answers as point_in_polygon does, on 
     CHECK_FALSE(grid.inside({std::numeric_limits<double>::quiet_NaN(), 1.0}));
     CHECK_FALSE(grid.inside({0.0, 1e9}));
   }
+}
+
+TEST_CASE("the distance grid names the edge that holds the closest point, as a full search does") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-16.0, 16.0);
+  const Polyline2 shape = plushie::test::circle(10.0, 300);
+  const plushie::PolygonDistance grid(shape);
+  const int n = static_cast<int>(shape.size());
+  for (int k = 0; k < 5000; ++k) {
+    const Eigen::Vector2d p(u(rng), u(rng));
+    int best = 0;
+    double best_d = INFINITY;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d a = shape[i], b = shape[(i + 1) % n];
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const double d = (a + t * (b - a) - p).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    const auto [edge, q] = grid.closest(p);
+    REQUIRE((q - p).norm() == doctest::Approx(best_d).epsilon(1e-12));
+    // Ties (a vertex shared by two edges) may name either edge.
+    CHECK((edge == best || (q - shape[(best + 1) % n]).norm() < 1e-9 || (q - shape[best]).norm() < 1e-9));
+    CHECK((q - grid.closest_point(p)).norm() == 0.0);
+  }
+  // Far off the grid, every edge is searched.
+  CHECK(grid.closest({1e6, 0.0}).first == 0);
 }
 
 TEST_CASE("the narrowest part below a width is the full search's answer, found on a grid") {

@@ -233,6 +233,24 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
   }
 }
 
+TEST_CASE("a hand-drawn body with six limbs, one 1 cm wide: the fit reaches every limb's tip") {
+  // A rim point's gap to the nearest stroke misses the short end of a narrow limb (the limb's sides are
+  // half its width away, its tip centimetres): the fit grows the rim towards stroke points it has not
+  // reached. Without that this stroke stopped 3.5 cm short of a limb's tip (11% of its size).
+  const auto registry = ops::default_registry();
+  const std::string path = test::source_path("tests/ops/data/six-limbs.json");
+  const Replay r = replay_design(load_design_file(path), registry, {});
+  REQUIRE(r.reports.size() == 1);
+  const auto& rep = r.reports[0];
+  CAPTURE(rep.note);
+  CHECK(rep.converged);
+  const Polyline2 stroke = prepare_silhouette(params::read_stroke(load_design_file(path).ops[0], "stroke", "$"));
+  const double size = bounding_box(stroke).diagonal().norm();
+  CHECK(rep.error_mean < 0.01 * size);
+  CHECK(rep.error_max < 0.03 * size);
+  check_pattern_invariants(r.model);
+}
+
 TEST_CASE("create at 20k vertices converges on the bear, fitted at 20k or first on a coarse mesh" *
           doctest::skip(kSanitized)) {
   // At 20k vertices the fit's steps at the ears fold the old triangles: those steps remesh the patch, and
