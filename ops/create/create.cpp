@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -223,6 +224,7 @@ void CreateOperation::construct(Model& model) {
 
   pattern_edge_ = params_.inflated_size > 0 ? h / params_.inflated_size : h;
   fine_pattern_edge_ = pattern_edge_ * model.edge_length / h;
+  cloth_edge_ = model.edge_length;
   front_id_ = model.pattern.next_patch_id++;
   back_id_ = model.pattern.next_patch_id++;
   seam_ids_ = {model.pattern.next_seam_id, model.pattern.next_seam_id + 1};
@@ -488,11 +490,34 @@ FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
         << " cm from the stroke near (" << worst_point_.x() << ", " << worst_point_.y() << ") (" << why << "); ";
     // A tip is rounded by the stuffing (to about the cloth's local half-width), a notch is bridged by it.
     const double r = target_ ? bend_radius(target_->polygon(), worst_point_, 2.0 * fine_pattern_edge_) : -1.0;
-    if (r > 0) msg << "the stroke's tip there (radius about " << r << " cm) is sharper than stuffed cloth can be; draw it blunter";
+    // A part only a few edges wide is the mesh's limit, not the cloth's: its tube has too few triangles
+    // around to inflate (a 1 cm tail converges at edge length 0.15, not at 0.3).
+    const double width = r > 0 ? part_width(worst_point_, 4.0 * cloth_edge_) : INFINITY;
+    if (width < 4.0 * cloth_edge_)
+      msg << "the part there is only about " << width << " cm wide, " << std::setprecision(1) << width / cloth_edge_
+          << " edges of the cloth mesh; set edge_length to about " << std::setprecision(3) << width / 7.0
+          << " cm or less, or draw it wider";
+    else if (r > 0)
+      msg << "the stroke's tip there (radius about " << r << " cm) is sharper than stuffed cloth can be; draw it blunter";
     else msg << "sharp concavities need more seams";
     st.note = msg.str();
   }
   return st;
+}
+
+double CreateOperation::part_width(const Eigen::Vector2d& tip, double reach) const {
+  // The largest circle inside the stroke whose centre is within reach of the tip: inside a part of width
+  // w longer than reach its radius is w / 2; in a broad body it is about reach.
+  constexpr int kSteps = 24;
+  double half = 0.0;
+  for (int i = -kSteps; i <= kSteps; ++i)
+    for (int j = -kSteps; j <= kSteps; ++j) {
+      const Eigen::Vector2d off(reach * i / kSteps, reach * j / kSteps);
+      if (off.norm() > reach) continue;
+      const Eigen::Vector2d p = tip + off;
+      if (target_->inside(p)) half = std::max(half, target_->distance(p));
+    }
+  return 2.0 * half;
 }
 
 void CreateOperation::align_rigidly(Polyline2& rim2d) {

@@ -62,6 +62,9 @@ class CreateOperation final : public Operation {
   // Puts the patches and their two rim seams into the model (replacing the old ones, same ids), sets the
   // 3D positions (world, one per 3D vertex), compiles, and resets the fit's per-mesh state.
   void install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
+  // The width of the stroke's part whose tip is at `tip`, as the largest circle inside it within reach
+  // of the tip (a broad part: about 2 x reach).
+  double part_width(const Eigen::Vector2d& tip, double reach) const;
   // Ends the coarse level: meshes the fitted outline at the design's edge length, and the fit goes on there.
   FitStatus refine(Model& model, FitStatus st);
   // A fit step that meshes the moved outline afresh at pattern_edge_ (the old triangles could not follow
@@ -94,6 +97,7 @@ class CreateOperation final : public Operation {
   std::array<int32_t, 2> seam_ids_{0, 1};
   double pattern_edge_ = 0.0;       // the edge length the pattern is meshed at now (coarse, then fine)
   double fine_pattern_edge_ = 0.0;  // ... and at the design's edge_length
+  double cloth_edge_ = 0.0;         // the design's edge_length (3D, cm)
   int remeshes_ = 0;
   Polyline2 last_rim_;  // the last step's aligned rim, its smoothed gaps and the gains they were moved by
   std::vector<double> last_step_, last_gain_;

@@ -251,6 +251,28 @@ TEST_CASE("a hand-drawn body with six limbs, one 1 cm wide: the fit reaches ever
   check_pattern_invariants(r.model);
 }
 
+TEST_CASE("a tail about one edge wide is reported with its width and a finer edge length, not as a sharp tip") {
+  // A body of radius 8 cm with a tail 1 cm wide and 10 cm long, at the default resolution (edges of
+  // about 0.86 cm): the tube has too few triangles around to inflate. The tail's rounded end is as blunt
+  // as a 1 cm tail can be, so "draw it blunter" would be wrong advice.
+  const auto registry = ops::default_registry();
+  const Replay r = replay_design(load_design_file(test::source_path("tests/ops/data/narrow-tail.json")), registry, {});
+  REQUIRE(r.reports.size() == 1);
+  const auto& rep = r.reports[0];
+  CAPTURE(rep.note);
+  CHECK_FALSE(rep.converged);
+  CHECK(rep.note.find("blunter") == std::string::npos);
+  const auto at = rep.note.find("the part there is only about ");
+  REQUIRE(at != std::string::npos);
+  const double width = std::stod(rep.note.substr(at + std::string("the part there is only about ").size()));
+  CHECK(width == doctest::Approx(1.0).epsilon(0.15));
+  const auto edge = rep.note.find("set edge_length to about ");
+  REQUIRE(edge != std::string::npos);
+  const double suggested = std::stod(rep.note.substr(edge + std::string("set edge_length to about ").size()));
+  CHECK(suggested < r.model.edge_length / 4);
+  check_pattern_invariants(r.model);
+}
+
 TEST_CASE("create at 20k vertices converges on the bear, fitted at 20k or first on a coarse mesh" *
           doctest::skip(kSanitized)) {
   // At 20k vertices the fit's steps at the ears fold the old triangles: those steps remesh the patch, and
