@@ -1,9 +1,11 @@
 #include "ops/create/create.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <iomanip>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -83,6 +85,15 @@ size_t mesher_budget(double area, double edge, size_t outline_points) {
 
 }  // namespace
 
+namespace {
+std::string format_point(const Eigen::Vector2d& p) {
+  std::ostringstream s;
+  s.precision(2);
+  s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+}  // namespace
+
 Polyline2 prepare_silhouette(const Polyline2& raw) {
   if (raw.size() < 3) throw InputError("the stroke has fewer than three points");
   const double size = bounding_box(raw).diagonal().norm();
@@ -95,6 +106,17 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
   pts = remove_stray_samples(pts);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
 
+  // A stroke along one line (drawn back and forth over itself) crosses itself everywhere; say what it is.
+  {
+    Eigen::Vector2d mean(0, 0);
+    for (const auto& p : pts) mean += p;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::Vector2d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues();
+    if (!(spread(0) > 1e-6 * spread(1))) throw InputError("the stroke is a line: it encloses almost no area");
+  }
+
   // A wobbling pen draws small loops: cut out those shorter than 2% of the stroke.
   pts = remove_small_loops(pts, 0.02 * open_length(pts), false);
 
@@ -106,7 +128,8 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
     Polyline2 head(pts.begin(), pts.begin() + i + 1), tail(pts.begin() + j + 1, pts.end());
     const double before = open_length(head), after = open_length(tail) + (pts[j + 1] - pts[j]).norm();
     if (before > 0.1 * length || after > 0.1 * length)
-      throw InputError("the stroke crosses itself; draw the silhouette as one loop");
+      throw InputError("the stroke crosses itself near " + format_point(intersection_point(pts[i], pts[i + 1], pts[j], pts[j + 1])) +
+                       "; draw the silhouette as one loop");
     Polyline2 loop;
     loop.push_back(intersection_point(pts[i], pts[i + 1], pts[j], pts[j + 1]));
     loop.insert(loop.end(), pts.begin() + i + 1, pts.begin() + j + 1);
@@ -123,7 +146,11 @@ Polyline2 prepare_silhouette(const Polyline2& raw) {
   // Closing the loop may cross a hook at either end; cut such small loops too.
   pts = remove_small_loops(pts, 0.02 * perimeter(pts), true);
   if (pts.size() < 3) throw InputError("the stroke has fewer than three distinct points");
-  if (!is_simple_polygon(pts)) throw InputError("the stroke crosses itself; draw the silhouette as one loop");
+  if (const auto crossing = crossing_edges(pts); !crossing.empty()) {
+    const size_t e = static_cast<size_t>(crossing.front());
+    throw InputError("the stroke crosses itself near " + format_point(0.5 * (pts[e] + pts[(e + 1) % pts.size()])) +
+                     "; draw the silhouette as one loop");
+  }
   const double area = signed_area(pts);
   const double per = perimeter(pts);
   if (std::abs(area) < 1e-3 * per * per) throw InputError("the stroke encloses almost no area");

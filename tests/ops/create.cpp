@@ -9,6 +9,7 @@
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
 
+#include <cstdio>
 #include <random>
 
 using namespace plushie;
@@ -82,7 +83,22 @@ TEST_CASE("strokes that are not a silhouette are refused") {
     const double t = 2 * M_PI * i / 80;
     eight.emplace_back(5 * std::sin(t), 5 * std::sin(t) * std::cos(t));
   }
-  CHECK_THROWS_WITH_AS(prepare_silhouette(eight), doctest::Contains("crosses itself"), InputError);
+  // It says where: the figure eight crosses itself at the origin (named within a sample spacing).
+  try {
+    prepare_silhouette(eight);
+    FAIL("a figure eight was accepted");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    CAPTURE(what);
+    const auto at = what.find("crosses itself near (");
+    REQUIRE(at != std::string::npos);
+    double x = 99, y = 99;
+    REQUIRE(std::sscanf(what.c_str() + at + std::string("crosses itself near (").size(), "%lf, %lf", &x, &y) == 2);
+    CHECK(std::hypot(x, y) < 0.5);
+  }
+  // A line drawn back and forth over itself is a line, not a crossing loop.
+  CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {4, 2}, {8, 4}, {4, 2}, {0.5, 0.25}}), doctest::Contains("is a line"),
+                       InputError);
   CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {1, 1}}), doctest::Contains("fewer than three"), InputError);
   CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {0, 0}, {0, 0}, {0, 0}}), doctest::Contains("too small"), InputError);
   CHECK_THROWS_WITH_AS(prepare_silhouette({{0, 0}, {5, 0}, {10, 0.001}, {5, 0.0005}}), doctest::Contains("no area"),
