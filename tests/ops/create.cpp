@@ -385,6 +385,7 @@ TEST_CASE("a sharp concavity is reported, not looped on") {
   check_pattern_invariants(o.model);
   REQUIRE_FALSE(o.report.converged);
   CHECK(o.report.note.find("not realizable") != std::string::npos);
+  CAPTURE(o.report.note);
   CHECK(o.report.note.find("concavities need more seams") != std::string::npos);  // a notch, not a tip
   CHECK(o.report.error_max > 0.5);  // the notch is not reached
 }
