@@ -92,16 +92,16 @@ Design load_design_file(const std::string& path) {
   return parse_design(buf.str());
 }
 
-OpReport run_design_op(Model& model, const nlohmann::json& j, size_t index, const OperationRegistry& registry,
-                       const RunOptions& options) {
+namespace {
+
+// Runs fn with the errors of op `index` prefixed by where they come from: "op I (NAME): what".
+template <class Fn>
+auto in_op_context(const nlohmann::json& j, size_t index, Fn&& fn) {
   const std::string name = j.is_object() && j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "?";
   const std::string where = "op " + std::to_string(index) + " (" + name + ")";
   try {
     if (name == "?") throw InputError("not an object with a string \"op\"");
-    const std::string path = "$.ops[" + std::to_string(index) + "]";
-    OpInput input{j, params::read_view(j, path), path};
-    auto op = registry.make(name, input);
-    return run_operation(model, *op, options);
+    return fn(name);
   } catch (const InputError& e) {
     throw InputError(where + ": " + e.what());
   } catch (const NumericalError& e) {
@@ -113,10 +113,37 @@ OpReport run_design_op(Model& model, const nlohmann::json& j, size_t index, cons
   }
 }
 
+std::unique_ptr<Operation> make_design_op(const nlohmann::json& j, size_t index, const OperationRegistry& registry,
+                                          const std::string& name) {
+  const std::string path = "$.ops[" + std::to_string(index) + "]";
+  OpInput input{j, params::read_view(j, path), path};
+  return registry.make(name, input);
+}
+
+}  // namespace
+
+OpReport run_design_op(Model& model, const nlohmann::json& j, size_t index, const OperationRegistry& registry,
+                       const RunOptions& options) {
+  return in_op_context(j, index, [&](const std::string& name) {
+    const auto op = make_design_op(j, index, registry, name);
+    return run_operation(model, *op, options);
+  });
+}
+
 Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options) {
+  // Every op is built (its name and fields read) before the first one runs: a mistake in the last op
+  // is reported at once, not after minutes of fitting the first.
+  std::vector<std::unique_ptr<Operation>> ops;
+  for (size_t i = 0; i < design.ops.size(); ++i)
+    ops.push_back(in_op_context(design.ops[i], i, [&](const std::string& name) {
+      return make_design_op(design.ops[i], i, registry, name);
+    }));
   Replay r;
   r.model.edge_length = design.edge_length;
-  for (size_t i = 0; i < design.ops.size(); ++i) r.reports.push_back(run_design_op(r.model, design.ops[i], i, registry, options));
+  for (size_t i = 0; i < design.ops.size(); ++i)
+    r.reports.push_back(in_op_context(design.ops[i], i, [&](const std::string&) {
+      return run_operation(r.model, *ops[i], options);
+    }));
   return r;
 }
 

@@ -40,7 +40,8 @@ OpReport run_design_op(Model& model, const nlohmann::json& op, size_t index, con
                        const RunOptions& options);
 // The design file's text (parse_design reads it back to the same Design).
 std::string design_text(const Design& design);
-// Builds and runs every op in order. Errors are InputError("op I (NAME): what") with I the 0-based index.
+// Builds every op (a bad name or field fails before anything runs), then runs them in order. Errors are
+// InputError("op I (NAME): what") with I the 0-based index.
 Replay replay_design(const Design& design, const OperationRegistry& registry, const RunOptions& options);
 
 }  // namespace plushie

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "engine/core/error.hpp"
+#include "engine/op/runner.hpp"
 #include "ops/registry.hpp"
 
 using namespace plushie;
@@ -99,6 +100,26 @@ TEST_CASE("op fields are checked by the plugin, with the op's index") {
             .find("$.ops[0].size: unknown field") != std::string::npos);
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) +
                      R"(,"view":{"yaw":"left"}}]})") == "op 0 (create): $.ops[0].view.yaw: not a number");
+}
+
+TEST_CASE("every op of a design is read before the first runs: a mistake in a later op fails at once") {
+  // The create would fit for a while and log its steps; the unknown second op stops the replay first.
+  int logged = 0;
+  RunOptions options;
+  options.log = [&](const std::string&) { ++logged; };
+  std::string error;
+  try {
+    replay_design(parse_design(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) +
+                               R"(},{"op":"cut","stroke":[[0,-5],[0,5]]}]})"),
+                  ops::default_registry(), options);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  CHECK(error.find("op 1 (cut): unknown operation") == 0);
+  CHECK(logged == 0);
+  // A bad field in a later op, too.
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) + R"(},{"op":"create"}]})") ==
+        "op 1 (create): $.ops[1].stroke: missing (a list of [x, y] points)");
 }
 
 TEST_CASE("an edge length that would need millions of vertices is refused before meshing") {
