@@ -83,15 +83,14 @@ size_t mesher_budget(double area, double edge, size_t outline_points) {
                                                                          4.0 * static_cast<double>(outline_points) + 1000));
 }
 
-}  // namespace
-
-namespace {
+// "(x, y)" in cm, for messages about a place on the stroke.
 std::string format_point(const Eigen::Vector2d& p) {
   std::ostringstream s;
   s.precision(2);
   s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
 }
+
 }  // namespace
 
 Polyline2 prepare_silhouette(const Polyline2& raw) {
