@@ -54,7 +54,7 @@ Design parse_design(std::string_view text) {
   params::check_fields(j, {"plushie", "edge_length", "ops", "print", "textures"}, "$");
   auto ver = j.find("plushie");
   if (ver == j.end()) throw InputError("$.plushie: missing (the format version, 1)");
-  if (!ver->is_number_integer() || ver->get<int64_t>() != 1)
+  if (!ver->is_number() || ver->get<double>() != 1.0)  // 1 or 1.0
     throw InputError("$.plushie: unsupported format version " + ver->dump() + " (this program reads 1)");
   Design d;
   d.edge_length = params::read_number(j, "edge_length", "$", params::kMinEdgeLength, params::kMaxEdgeLength, 0.0);
@@ -98,7 +98,7 @@ namespace {
 template <class Fn>
 auto in_op_context(const nlohmann::json& j, size_t index, Fn&& fn) {
   const std::string name = j.is_object() && j.contains("op") && j["op"].is_string() ? j["op"].get<std::string>() : "?";
-  const std::string where = "op " + std::to_string(index) + " (" + name + ")";
+  const std::string where = "op " + std::to_string(index) + " (" + params::printable_name(name) + ")";
   try {
     if (name == "?") throw InputError("not an object with a string \"op\"");
     return fn(name);

@@ -10,10 +10,33 @@ namespace plushie::params {
 namespace {
 std::string fmt(double v) {
   std::ostringstream s;
+  s.precision(12);  // 10000.0001 is not "10000"
   s << v;
   return s.str();
 }
 }  // namespace
+
+std::string printable_name(std::string_view name, size_t max_bytes) {
+  std::string out;
+  size_t i = 0;
+  for (; i < name.size() && i < max_bytes; ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\u00";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (i < name.size()) {
+    while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xc0) == 0x80) out.pop_back();  // a cut character's tail
+    if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xc0) out.pop_back();              // ... and its lead byte
+    out += "...";
+  }
+  return out;
+}
 
 void check_fields(const nlohmann::json& obj, std::initializer_list<std::string_view> allowed, const std::string& path) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
@@ -22,7 +45,7 @@ void check_fields(const nlohmann::json& obj, std::initializer_list<std::string_v
     if (!ok) {
       std::string names;
       for (auto a : allowed) names += (names.empty() ? "" : ", ") + std::string(a);
-      throw InputError(path + "." + it.key() + ": unknown field (expected one of: " + names + ")");
+      throw InputError(path + "." + printable_name(it.key()) + ": unknown field (expected one of: " + names + ")");
     }
   }
 }

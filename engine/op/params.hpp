@@ -20,6 +20,9 @@ inline constexpr double kMinEdgeLength = 1e-3;         // cm
 inline constexpr double kMaxEdgeLength = 1000.0;       // cm
 inline constexpr double kMaxVertices = 2.0e6;          // estimated cloth vertices of one operation
 
+// A name from the file as a message may show it: control characters as \u00XX (a name cannot break the
+// line or drive the terminal), at most max_bytes of it (cut at a character) and then "...".
+std::string printable_name(std::string_view name, size_t max_bytes = 40);
 // Throws when obj has a key not in allowed.
 void check_fields(const nlohmann::json& obj, std::initializer_list<std::string_view> allowed, const std::string& path);
 // A list of [x, y] points, each finite and within kMaxCoordinate; at most kMaxStrokePoints.

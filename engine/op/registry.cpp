@@ -2,6 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/op/params.hpp"
 
 namespace plushie {
 
@@ -21,7 +22,7 @@ std::unique_ptr<Operation> OperationRegistry::make(std::string_view name, const 
     if (e.name == name) return e.factory(input);
   std::string known;
   for (const auto& e : entries_) known += (known.empty() ? "" : ", ") + e.name;
-  throw InputError("unknown operation \"" + std::string(name) + "\" (known: " + known + ")");
+  throw InputError("unknown operation \"" + params::printable_name(name) + "\" (known: " + known + ")");
 }
 
 }  // namespace plushie

@@ -2,11 +2,15 @@
 
 #include <oneapi/tbb/global_control.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <optional>
 #include <iomanip>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -197,6 +201,14 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       std::error_code ec;
       if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) {
         err << shown << ": --out " << out_dir << ": exists and is not a folder\n";
+        return 2;
+      }
+      // Found out before the replay, not after minutes of it: the folder, or the nearest existing folder
+      // above it (where it would be created), must be writable.
+      std::filesystem::path probe = std::filesystem::absolute(out_dir, ec);
+      while (!probe.empty() && !std::filesystem::exists(probe, ec) && probe != probe.parent_path()) probe = probe.parent_path();
+      if (!probe.empty() && ::access(probe.c_str(), W_OK | X_OK) != 0) {
+        err << shown << ": --out " << out_dir << ": cannot write into " << probe.string() << " (" << std::strerror(errno) << ")\n";
         return 2;
       }
     }

@@ -93,13 +93,30 @@ TEST_CASE("op fields are checked by the plugin, with the op's index") {
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,"a"],[0,1]]}]})") ==
         "op 0 (create): $.ops[0].stroke[1]: coordinate 1 is not a number");
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1e9,0],[0,1]]}]})")
-            .find("$.ops[0].stroke[1]: coordinate 1e+09 cm is outside the limit") != std::string::npos);
+            .find("$.ops[0].stroke[1]: coordinate 1000000000 cm is outside the limit") != std::string::npos);
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[1,0]]}]})") ==
         "op 0 (create): the stroke has fewer than three points");
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) + R"(,"size":3}]})")
             .find("$.ops[0].size: unknown field") != std::string::npos);
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) +
                      R"(,"view":{"yaw":"left"}}]})") == "op 0 (create): $.ops[0].view.yaw: not a number");
+}
+
+TEST_CASE("names from the file are shown escaped and cut short; numbers in full; version 1.0 is 1") {
+  // A control character in a name cannot break the message's line or drive the terminal.
+  const std::string ctrl = replay_error(R"({"plushie":1,"ops":[{"op":"cre\u0000a\u001b[2J\nte"}]})");
+  CHECK(ctrl == R"(op 0 (cre\u0000a\u001b[2J\u000ate): unknown operation "cre\u0000a\u001b[2J\u000ate" (known: create))");
+  CHECK(ctrl.find('\n') == std::string::npos);
+  CHECK(error_of(R"({"plushie":1,"ops":[],"a\tb":1})").find(R"($.a\u0009b: unknown field)") == 0);
+  // A 10,000-character name is cut to 40 bytes, at a character: "é" is two bytes.
+  const std::string longname = replay_error(R"({"plushie":1,"ops":[{"op":")" + std::string(39, 'x') + "\u00e9\u00e9" +
+                                            std::string(10000, 'y') + R"("}]})");
+  CHECK(longname.find("op 0 (" + std::string(39, 'x') + "...)") == 0);
+  CHECK(longname.size() < 200);
+  CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[10000.0001,0],[0,1]]}]})")
+            .find("coordinate 10000.0001 cm is outside the limit of +-10000 cm") != std::string::npos);
+  CHECK(error_of(R"({"plushie": 1.0, "ops": []})").find("$.ops: empty") == 0);  // read past the version
+  CHECK(error_of(R"({"plushie": 1.5, "ops": []})").find("unsupported format version 1.5") != std::string::npos);
 }
 
 TEST_CASE("every op of a design is read before the first runs: a mistake in a later op fails at once") {
