@@ -239,8 +239,12 @@ Layout layout_pieces(const std::vector<Piece>& pieces, const PrintOptions& o) {
         std::vector<Page> tiles = tile_piece(pieces[i], i, rot, banded, L, o);
         if (!tiles.empty() && (!best || tiles.size() < best->size())) best = std::move(tiles);
       }
-    if (!best || L.pages.size() + best->size() > static_cast<size_t>(kMaxPages))
-      throw InputError("the pattern needs more than " + std::to_string(kMaxPages) + " pages");
+    if (!best || L.pages.size() + best->size() > static_cast<size_t>(kMaxPages)) {
+      const Eigen::Vector2d size = pieces[i].cut_box().sizes();
+      throw InputError("the pattern needs more than " + std::to_string(kMaxPages) + " pages at 1:1 (piece \"" +
+                       pieces[i].name + "\" is " + std::to_string(std::lround(size.x())) + " x " +
+                       std::to_string(std::lround(size.y())) + " cm); draw the toy smaller");
+    }
     for (auto& page : *best) L.pages.push_back(std::move(page));
   }
   return L;

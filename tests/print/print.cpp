@@ -277,6 +277,7 @@ TEST_CASE("small pieces share a page; a piece larger than the page is tiled with
 TEST_CASE("a pattern too large to print is refused with a clear error") {
   const Model huge = test::pillow(3000.0, 400.0);  // 60 m across
   CHECK_THROWS_WITH_AS(make_print_job(huge, {}, "huge"), doctest::Contains("more than 500 pages"), InputError);
+  CHECK_THROWS_WITH_AS(make_print_job(huge, {}, "huge"), doctest::Contains(" cm); draw the toy smaller"), InputError);
 }
 
 TEST_CASE("a dart is drawn as its two legs and a tip, with matching notches; holes get their allowance inward") {
