@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "engine/core/error.hpp"
@@ -42,14 +43,30 @@ std::map<int32_t, std::string> read_textures(const nlohmann::json& j) {
 Design parse_design(std::string_view text) {
   if (text.size() > params::kMaxFileBytes) throw InputError("the file is larger than the limit of 64 MiB");
   nlohmann::json j;
+  // A key given twice in one object would silently keep its last value: refuse it instead. The keys
+  // seen so far, per open object.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t watch = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) keys.emplace_back();
+    else if (event == Event::object_end && !keys.empty()) keys.pop_back();
+    else if (event == Event::key && !keys.empty() && duplicate.empty()) {
+      const std::string& k = parsed.get_ref<const std::string&>();
+      if (!keys.back().insert(k).second) duplicate = k;
+    }
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(text.begin(), text.end());
+    j = nlohmann::json::parse(text.begin(), text.end(), watch);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
     // e.what() carries "[json.exception.parse_error.101] parse error at line L, column C: ..."
     std::string what = e.what();
     const auto pos = what.find("] ");
     throw InputError("malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   }
+  if (!duplicate.empty())
+    throw InputError("the field \"" + params::printable_name(duplicate) + "\" is given twice in one object");
   if (!j.is_object()) throw InputError("the design is not a JSON object");
   params::check_fields(j, {"plushie", "edge_length", "ops", "print", "textures"}, "$");
   auto ver = j.find("plushie");

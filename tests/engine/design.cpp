@@ -56,6 +56,12 @@ TEST_CASE("malformed designs are refused with where and what") {
   CHECK(error_of("{\"plushie\": 1, \"ops\": [{\"stroke\": []}]}") == "$.ops[0].op: missing (the operation's name)");
   CHECK(error_of("{\"plushie\": 1, \"edge_length\": -1, \"ops\": []}").find("$.edge_length: -1 is outside") == 0);
   CHECK(error_of("{\"plushie\": 1, \"edge_length\": \"big\", \"ops\": []}") == "$.edge_length: not a number");
+  // A key given twice would keep its last value without a word: refused, at any depth.
+  CHECK(error_of(R"({"plushie": 1, "plushie": 2, "ops": []})") == R"(the field "plushie" is given twice in one object)");
+  CHECK(error_of(R"({"plushie": 1, "ops": [{"op": "create", "op": "cut"}]})") ==
+        R"(the field "op" is given twice in one object)");
+  // The same key in two objects is fine.
+  CHECK(error_of(R"({"plushie": 1, "ops": [{"op": "create"}, {"op": "create"}]})").empty());
 }
 
 TEST_CASE("the textures list names an image per patch, round-trips, and is refused with its path when malformed") {
