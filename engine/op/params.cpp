@@ -31,8 +31,11 @@ std::string printable_name(std::string_view name, size_t max_bytes) {
     }
   }
   if (i < name.size()) {
-    while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xc0) == 0x80) out.pop_back();  // a cut character's tail
-    if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xc0) out.pop_back();              // ... and its lead byte
+    // Cut inside a UTF-8 character (the next byte continues it): drop the bytes of it already copied.
+    if ((static_cast<unsigned char>(name[i]) & 0xc0) == 0x80) {
+      while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xc0) == 0x80) out.pop_back();
+      if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xc0) out.pop_back();
+    }
     out += "...";
   }
   return out;

@@ -119,6 +119,10 @@ TEST_CASE("names from the file are shown escaped and cut short; numbers in full;
                                             std::string(10000, 'y') + R"("}]})");
   CHECK(longname.find("op 0 (" + std::string(39, 'x') + "...)") == 0);
   CHECK(longname.size() < 200);
+  // A cut between two characters keeps the whole one before it.
+  const std::string whole = replay_error(R"({"plushie":1,"ops":[{"op":")" + std::string(38, 'x') + "\u00e9" +
+                                         std::string(100, 'y') + R"("}]})");
+  CHECK(whole.find("op 0 (" + std::string(38, 'x') + "\xc3\xa9...)") == 0);
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create","stroke":[[0,0],[10000.0001,0],[0,1]]}]})")
             .find("coordinate 10000.0001 cm is outside the limit of +-10000 cm") != std::string::npos);
   CHECK(error_of(R"({"plushie": 1.0, "ops": []})").find("$.ops: empty") == 0);  // read past the version
