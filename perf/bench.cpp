@@ -15,6 +15,12 @@
 // its projection and one-level L-BFGS on the tension field (the baselines, on scenes up to N vertices,
 // default 25,000), and ADMM with the hard per-triangle limit (every scene). --solver NAME runs one only.
 //
+//   plushie_bench --iteration [--edge-length 0.088] [--repeats 5]
+//
+// The cost of one ADMM iteration by part (x-update, face pass, gather), in ms: on the pillow at that edge
+// length (0.088: 200k vertices), 64 iterations from the flat pattern per repeat, the median of the
+// repeats. For profiling the kernels: a change to one part shows in its own column.
+//
 //   plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N]
 //
 // The design's first op (a create) at each edge length: vertices, wall time, fit steps, the steps that
@@ -116,6 +122,41 @@ int stuffed_table(int max_vertices, const char* only) {
   return 0;
 }
 
+int iteration_table(double edge_length, int repeats) {
+  Model m;
+  m.edge_length = edge_length;
+  ops::CreateParams as_cut;
+  as_cut.inflated_size = 1.0;
+  as_cut.coarse_vertices = 0;
+  ops::CreateOperation op(circle(10.0, 400), View{}, as_cut);
+  op.construct(m);
+  const SimMesh flat = m.mesh;
+  std::vector<double> solve, faces, gather, total;
+  AdmmSolver solver;
+  for (int r = 0; r < repeats; ++r) {
+    m.mesh = flat;
+    solver.reset(m.mesh);
+    const auto t0 = Clock::now();
+    solver.run(m.mesh, 64);
+    const double ms = ms_since(t0);
+    const AdmmSolver::PhaseTimes& pt = solver.phase_times();
+    const double n = static_cast<double>(std::max<int64_t>(pt.iterations, 1));
+    solve.push_back(pt.solve_ms / n);
+    faces.push_back(pt.faces_ms / n);
+    gather.push_back(pt.gather_ms / n);
+    total.push_back(ms / n);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("%-8s %8s %8s %10s %10s %10s %10s\n", "edge cm", "vertices", "repeats", "solve ms", "faces ms",
+              "gather ms", "total ms");
+  std::printf("%-8.3f %8d %8d %10.2f %10.2f %10.2f %10.2f\n", edge_length, m.mesh.num_vertices(), repeats,
+              median(solve), median(faces), median(gather), median(total));
+  return 0;
+}
+
 int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params, bool log_steps) {
   const Design d = load_design_file(path);
   if (d.ops.empty()) throw InputError(std::string(path) + ": no ops");
@@ -165,6 +206,15 @@ int main(int argc, char** argv) {
     }
   }
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--iteration")) {
+      double edge = 0.088;
+      int repeats = 5;
+      for (int j = i + 1; j + 1 < argc; ++j) {
+        if (!std::strcmp(argv[j], "--edge-length")) edge = std::atof(argv[j + 1]);
+        if (!std::strcmp(argv[j], "--repeats")) repeats = std::max(1, std::atoi(argv[j + 1]));
+      }
+      return iteration_table(edge, repeats);
+    }
     if (!std::strcmp(argv[i], "--stuffed")) {
       int max_vertices = 25000;
       for (int j = i + 1; j + 1 < argc; ++j)
@@ -187,7 +237,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n"
                    "       plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N] [--log]\n"
-                   "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n");
+                   "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
+                   "       plushie_bench --iteration [--edge-length E] [--repeats N]\n");
       return 2;
     }
   }

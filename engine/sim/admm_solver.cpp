@@ -3,9 +3,9 @@
 // Reads:  tri, rest (through TriangleRest), vf_offset/vf_face, pinned, x/y/z at reset; seam, ve_offset/
 //         ve_edge and the edges' rest lengths for the seams' bending stiffness (at reset)
 // Writes: per face its own slots of z, u (6 values each), rhs_out and force_out (9 each: each corner's
-//         share of the right-hand side and of the force imbalance); per free vertex its own row of rhs3
-//         (also when the product K x is subtracted for the rounded factor's correction) and, at reset,
-//         its own column of K's values and pattern; x/y/z of the mesh after run()
+//         share of the x-update's residual and of the force imbalance); per free vertex its own row of
+//         rhs3 and of x and, at reset, its own column of K's values and pattern; x/y/z of the mesh after
+//         run()
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
@@ -18,6 +18,7 @@
 #include <Eigen/SparseCore>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -26,6 +27,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/huge_pages.hpp"
 #include "engine/core/parallel.hpp"
+#include "engine/sim/stretch_projection.hpp"
 #include "engine/sim/supernodal_solve.hpp"
 #include "engine/sim/tension_field.hpp"
 #include "engine/sim/workspace.hpp"
@@ -33,43 +35,6 @@
 namespace plushie {
 
 namespace {
-
-// Projects the 3x2 matrix w (columns w0, w1) onto {singular values <= smax}: the right singular vectors
-// from the 2x2 Gram matrix, the stretches above smax scaled down along them.
-inline void clamp_stretch(const double w0[3], const double w1[3], double smax, double z0[3], double z1[3]) {
-  const double a = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
-  const double b = w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2];
-  const double c = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
-  const double mean = 0.5 * (a + c), dev = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
-  const double l1 = mean + dev, l2 = std::max(0.0, mean - dev);
-  const double s2max = smax * smax;
-  for (int d = 0; d < 3; ++d) { z0[d] = w0[d]; z1[d] = w1[d]; }
-  if (l1 <= s2max) return;
-  double vx, vy;
-  if (dev > 1e-14 * (a + c)) {
-    if (std::abs(l1 - c) >= std::abs(l1 - a)) { vx = l1 - c; vy = b; }
-    else { vx = b; vy = l1 - a; }
-    const double n = std::sqrt(vx * vx + vy * vy);  // not std::hypot: a third of the face pass
-    vx /= n;
-    vy /= n;
-  } else {
-    vx = 1.0;
-    vy = 0.0;
-  }
-  // W = sum_i s_i u_i v_i^T; scaling s_i by k_i subtracts (1 - k_i) (W v_i) v_i^T.
-  const double k1 = smax / std::sqrt(l1);
-  const double k2 = l2 > s2max ? smax / std::sqrt(l2) : 1.0;
-  const double v[2][2] = {{vx, vy}, {-vy, vx}};
-  const double kk[2] = {k1, k2};
-  for (int i = 0; i < 2; ++i) {
-    if (kk[i] >= 1.0) continue;
-    for (int d = 0; d < 3; ++d) {
-      const double wv = w0[d] * v[i][0] + w1[d] * v[i][1];
-      z0[d] -= (1.0 - kk[i]) * wv * v[i][0];
-      z1[d] -= (1.0 - kk[i]) * wv * v[i][1];
-    }
-  }
-}
 
 constexpr int64_t kCheckEvery = 4;
 constexpr int32_t kPrefetchAhead = 16;
@@ -99,9 +64,12 @@ struct AdmmSolver::Impl {
   std::vector<std::array<int32_t, 3>> tri;  // the faces x and u were last reset for (to carry u over a remesh)
   std::vector<int32_t> row;    // free vertex -> matrix row, -1 when pinned
   std::vector<int32_t> free_vertices;
-  std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
-  std::vector<double> coupling_val;  // L entries between a free row and a pinned vertex
+  std::vector<double> coupling_val;  // K entries between a free row and a pinned vertex (right-hand side)
   std::vector<int32_t> coupling_row, coupling_vertex;
+  // The x-update solves for the correction of x from the residual b - K x (the supernodal factor, whose
+  // substitutions may read it rounded), or for x from b (small meshes: CHOLMOD's simplicial factor).
+  bool residual_form = false;
+  std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
   // The seams' bending stiffness Kb (part of the system matrix) row by row, for the force imbalance.
   std::vector<int32_t> bend_offset, bend_vertex;
   std::vector<double> bend_coef;
@@ -162,8 +130,9 @@ struct AdmmSolver::Impl {
   }
 
   // One pass over faces at the current x: optionally the z and u updates, then each face's corner
-  // contributions to the next right-hand side (pressure + rho A D^T (z - u)) and to the force imbalance
-  // (pressure - rho A D^T u). Returns the primal sums.
+  // contributions to the next x-update's right-hand side (pressure + rho A D^T (z - u)), or with
+  // residual_form to its residual at x (less rho A D^T F(x)), and to the force imbalance (pressure -
+  // rho A D^T u). Returns the primal sums.
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     return par::deterministic_reduce(
         0, nf, kAdmmFaceGrain, Sums{},
@@ -179,9 +148,10 @@ struct AdmmSolver::Impl {
             const double A = rest.area[f];
             double* zf = &z[6 * static_cast<size_t>(f)];
             double* uf = &u[6 * static_cast<size_t>(f)];
+            double f0[3], f1[3];
+            deformation(m, f, f0, f1);
             if (update_multipliers) {
-              double f0[3], f1[3], w0[3], w1[3], z0[3], z1[3];
-              deformation(m, f, f0, f1);
+              double w0[3], w1[3], z0[3], z1[3];
               // Over-relaxed: the projection sees alpha F(x) + (1 - alpha) z_old instead of F(x).
               double p2 = 0.0;
               for (int d = 0; d < 3; ++d) {
@@ -210,14 +180,32 @@ struct AdmmSolver::Impl {
             double* of = &rhs_out[9 * static_cast<size_t>(f)];
             double* ff = &force_out[9 * static_cast<size_t>(f)];
             const double rA = rho * A, p6 = pressure / 6.0;
-            for (int k = 0; k < 3; ++k) {
-              const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
+            if (residual_form) {
+              // The right-hand side's share less the face's share of K x (rho A D^T F(x)): the x-update
+              // solves for the correction of x, and the product K x costs nothing here.
+              double e0[3], e1[3];
               for (int d = 0; d < 3; ++d) {
-                const double pv = p6 * c[k][d];
-                const double du = bj0 * uf[d] + bj1 * uf[3 + d];
-                const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
-                of[3 * k + d] = pv + rA * (dz - du);
-                if (with_force) ff[3 * k + d] = pv - rA * du;
+                e0[d] = zf[d] - uf[d] - f0[d];
+                e1[d] = zf[3 + d] - uf[3 + d] - f1[d];
+              }
+              for (int k = 0; k < 3; ++k) {
+                const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
+                for (int d = 0; d < 3; ++d) {
+                  const double pv = p6 * c[k][d];
+                  of[3 * k + d] = pv + rA * (bj0 * e0[d] + bj1 * e1[d]);
+                  if (with_force) ff[3 * k + d] = pv - rA * (bj0 * uf[d] + bj1 * uf[3 + d]);
+                }
+              }
+            } else {
+              for (int k = 0; k < 3; ++k) {
+                const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
+                for (int d = 0; d < 3; ++d) {
+                  const double pv = p6 * c[k][d];
+                  const double du = bj0 * uf[d] + bj1 * uf[3 + d];
+                  const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
+                  of[3 * k + d] = pv + rA * (dz - du);
+                  if (with_force) ff[3 * k + d] = pv - rA * du;
+                }
               }
             }
           }
@@ -230,8 +218,10 @@ struct AdmmSolver::Impl {
         });
   }
 
-  // Gathers the corner values into rhs (free rows); with_force: also returns the RMS force imbalance /
-  // load (else 0).
+  // Gathers the corner values into rhs3 (free rows): the x-update's right-hand side b, or with
+  // residual_form its residual b - K x (less the seams' bending force Kb x, which is part of K; the pull
+  // rho mu M x is in both b and K x and cancels); with_force: also returns the RMS force imbalance / load
+  // (else 0).
   double gather(const SimMesh& m, bool with_force) {
     const double num = par::deterministic_reduce(
         0, nv, kVertexGrain, 0.0,
@@ -251,23 +241,34 @@ struct AdmmSolver::Impl {
                 fo[2] += q[2];
               }
             }
-            if (with_force)
+            if (residual_form) {
               for (int32_t j = bend_offset[v]; j < bend_offset[v + 1]; ++j)
-                for (int d = 0; d < 3; ++d) fo[d] -= bend_coef[j] * x[3 * bend_vertex[j] + d];
-            const double prox = rho * mu * rest.vertex_area[v];
-            for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d] + prox * x[3 * v + d];
-            acc += fo[0] * fo[0] + fo[1] * fo[1] + fo[2] * fo[2];
+                for (int d = 0; d < 3; ++d) {
+                  const double kx = bend_coef[j] * x[3 * bend_vertex[j] + d];
+                  g[d] -= kx;
+                  fo[d] -= kx;
+                }
+              for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d];
+            } else {
+              if (with_force)
+                for (int32_t j = bend_offset[v]; j < bend_offset[v + 1]; ++j)
+                  for (int d = 0; d < 3; ++d) fo[d] -= bend_coef[j] * x[3 * bend_vertex[j] + d];
+              const double prox = rho * mu * rest.vertex_area[v];
+              for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d] + prox * x[3 * v + d];
+            }
+            if (with_force) acc += fo[0] * fo[0] + fo[1] * fo[1] + fo[2] * fo[2];
           }
           return acc;
         },
         [](double a, double s) { return a + s; });
-    for (size_t k = 0; k < coupling_val.size(); ++k)
-      for (int d = 0; d < 3; ++d) rhs3(coupling_row[k], d) -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
+    if (!residual_form)
+      for (size_t k = 0; k < coupling_val.size(); ++k)
+        for (int d = 0; d < 3; ++d) rhs3(coupling_row[k], d) -= coupling_val[k] * x[3 * coupling_vertex[k] + d];
     return load2 > 0 ? std::sqrt(num / load2) : 0.0;
   }
 
   // The system matrix K = rho sum_t A_t D_t^T D_t + rho mu M + Kb over the free rows, and the couplings
-  // to pinned vertices. Its pattern (per free column: the vertex, its free neighbours, its seam-bending
+  // to pinned vertices (for the right-hand side b; the residual form sees every corner). Its pattern (per free column: the vertex, its free neighbours, its seam-bending
   // partners) changes only with the triangles, the pins and the seams' bending entries; build_pattern()
   // also records, for each column, where each of its contributions lands, so that fill_values() sums
   // every column on its own (in parallel, in a fixed order) at each reset.
@@ -312,26 +313,6 @@ struct AdmmSolver::Impl {
   // Fills bend_offset, bend_vertex, bend_coef: the seams' bending stiffness Kb row by row (kb its scale).
   void seam_bending(const SimMesh& m, double kb);
 
-  // rhs3 <- rhs3 - K x over the free rows (K is symmetric: its column i is row i).
-  void subtract_product() {
-    const int* outer = K.outerIndexPtr();
-    const int* inner = K.innerIndexPtr();
-    const double* val = K.valuePtr();
-    par::parallel_for(0, static_cast<int32_t>(K.cols()), kVertexGrain, [&](const par::Range& r) {
-      for (int32_t i = r.begin(); i != r.end(); ++i) {
-        double a0 = 0, a1 = 0, a2 = 0;
-        for (int p = outer[i]; p < outer[i + 1]; ++p) {
-          const double* xj = &x[3 * static_cast<size_t>(free_vertices[inner[p]])];
-          a0 += val[p] * xj[0];
-          a1 += val[p] * xj[1];
-          a2 += val[p] * xj[2];
-        }
-        rhs3(i, 0) -= a0;
-        rhs3(i, 1) -= a1;
-        rhs3(i, 2) -= a2;
-      }
-    });
-  }
   // |r - K dx| / |r| for r = rhs3, dx = sol3: how far the rounded factor's correction falls short.
   double correction_shortfall() const {
     const int* outer = K.outerIndexPtr();
@@ -358,12 +339,13 @@ struct AdmmSolver::Impl {
   bool check_rounded = false;   // the next solve checks that the rounded factor contracts the correction
   double shortfall_limit = 0.1;
 
+  // x += K^-1 r with residual_form (r = rhs3, the residual of the x-update's system at the current x),
+  // else x = K^-1 b.
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
     // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
-    if (substitution.ready() && use_rounded) {
-      subtract_product();
-      sol3.resize(rhs3.rows(), 3);
+    sol3.resize(rhs3.rows(), 3);
+    if (residual_form && use_rounded) {
       substitution.solve_rounded(chol.factor(), rhs3.data(), sol3.data());
       if (check_rounded) {
         check_rounded = false;
@@ -374,19 +356,20 @@ struct AdmmSolver::Impl {
           substitution.solve(chol.factor(), rhs3.data(), sol3.data());
         }
       }
-      for (size_t i = 0; i < free_vertices.size(); ++i)
-        for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] += sol3(static_cast<Eigen::Index>(i), d);
-      return;
-    }
-    if (substitution.ready()) {
-      sol3.resize(rhs3.rows(), 3);
+    } else if (residual_form) {
       substitution.solve(chol.factor(), rhs3.data(), sol3.data());
     } else {
       const CholmodGuard guard;
       sol3 = chol.solve(rhs3);
     }
-    for (size_t i = 0; i < free_vertices.size(); ++i)
-      for (int d = 0; d < 3; ++d) x[3 * free_vertices[i] + d] = sol3(static_cast<Eigen::Index>(i), d);
+    const bool add = residual_form;
+    par::parallel_for(0, static_cast<int32_t>(free_vertices.size()), kVertexGrain, [&](const par::Range& r) {
+      for (int32_t i = r.begin(); i != r.end(); ++i)
+        for (int d = 0; d < 3; ++d) {
+          double& xi = x[3 * static_cast<size_t>(free_vertices[i]) + d];
+          xi = add ? xi + sol3(i, d) : sol3(i, d);
+        }
+    });
   }
 };
 
@@ -604,6 +587,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
     s.use_rounded = s.check_rounded = params_.rounded_factor && s.substitution.ready();
+    s.residual_form = s.substitution.ready();
     s.shortfall_limit = params_.rounded_shortfall_limit;
     if (s.use_rounded) s.substitution.round_values(s.chol.factor());
   }
@@ -651,6 +635,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.face_pass(mesh, false, true);
   s.force_residual = s.gather(mesh, true);
   status_ = {};
+  phase_times_ = {};
   status_.residual = s.force_residual;
   stretch_residual_ = 0.0;
 }
@@ -658,14 +643,26 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
 SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
   Impl& s = *impl_;
   if (s.nv != mesh.num_vertices() || s.nf != mesh.num_faces()) reset(mesh);
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   for (int64_t it = 0; it < budget && !status_.converged && !status_.exhausted; ++it) {
+    const auto t0 = Clock::now();
     s.solve();
     ++status_.cycles;
     // The force imbalance costs a third of the face pass and the gather: measured every kCheckEvery
     // iterations only (counted from the reset, so the stopping iteration does not depend on the budgets).
     const bool check = status_.cycles % kCheckEvery == 0;
+    const auto t1 = Clock::now();
     const Sums sums = s.face_pass(mesh, true, check);
+    const auto t2 = Clock::now();
     const double fr = s.gather(mesh, check);
+    const auto t3 = Clock::now();
+    ++phase_times_.iterations;
+    phase_times_.solve_ms += ms(t0, t1);
+    phase_times_.faces_ms += ms(t1, t2);
+    phase_times_.gather_ms += ms(t2, t3);
     stretch_residual_ = sums.area > 0 ? std::sqrt(sums.primal / sums.area) : 0.0;
     if (!std::isfinite(stretch_residual_) || !std::isfinite(s.x[0]))
       throw NumericalError("the ADMM solver produced non-finite positions");

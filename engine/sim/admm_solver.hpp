@@ -73,12 +73,22 @@ class AdmmSolver final : public Solver {
   double stretch_residual() const { return stretch_residual_; }
   // Whether the substitutions read the rounded factor (false: off, not checked yet, or it fell short).
   bool uses_rounded_factor() const;
+  // Wall time spent in each part of the iterations since the last reset (for profiling the kernels:
+  // plushie_bench --iteration).
+  struct PhaseTimes {
+    int64_t iterations = 0;
+    double solve_ms = 0.0;   // the x-update: right-hand side correction and substitutions
+    double faces_ms = 0.0;   // the face pass: z- and u-updates, each face's corner contributions
+    double gather_ms = 0.0;  // the corner contributions summed per vertex, and the force imbalance
+  };
+  const PhaseTimes& phase_times() const { return phase_times_; }
 
  private:
   struct Impl;
   AdmmParams params_;
   SimStatus status_;
   double stretch_residual_ = 0.0;
+  PhaseTimes phase_times_;
   std::unique_ptr<Impl> impl_;
 };
 

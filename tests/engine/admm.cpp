@@ -4,12 +4,16 @@
 #include <doctest/doctest.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <thread>
 
 #include "engine/sim/admm_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
+#include "engine/sim/stretch_projection.hpp"
 #include "support/fixtures.hpp"
 
 using namespace plushie;
@@ -284,3 +288,56 @@ TEST_CASE("ADMM holds pinned vertices where they are") {
   none.run(all.mesh, 8);
   CHECK(all.mesh.z == before);
 }
+
+TEST_CASE("the stretch projection equals clamping the singular values of an SVD, near-isotropic ones too") {
+  using M32 = Eigen::Matrix<double, 3, 2>;
+  const auto reference = [](const M32& w, double smax) {
+    Eigen::JacobiSVD<M32> svd(w, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    Eigen::Vector2d sv = svd.singularValues();
+    for (int i = 0; i < 2; ++i) sv[i] = std::min(sv[i], smax);
+    return M32(svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose());
+  };
+  const auto project = [](const M32& w, double smax) {
+    double w0[3], w1[3], z0[3], z1[3];
+    for (int d = 0; d < 3; ++d) {
+      w0[d] = w(d, 0);
+      w1[d] = w(d, 1);
+    }
+    clamp_stretch(w0, w1, smax, z0, z1);
+    M32 z;
+    for (int d = 0; d < 3; ++d) {
+      z(d, 0) = z0[d];
+      z(d, 1) = z1[d];
+    }
+    return z;
+  };
+  // w = U diag(s1, s2) V^T with chosen singular values around the limit 1.03.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss;
+  const auto with_singular_values = [&](double s1, double s2) {
+    M32 a;
+    for (int i = 0; i < 6; ++i) a.data()[i] = gauss(rng);
+    Eigen::HouseholderQR<M32> qr(a);
+    const M32 U = qr.householderQ() * M32::Identity();
+    const double t = gauss(rng);
+    Eigen::Matrix2d V;
+    V << std::cos(t), -std::sin(t), std::sin(t), std::cos(t);
+    return M32(U * Eigen::Vector2d(s1, s2).asDiagonal() * V.transpose());
+  };
+  const double smax = 1.03;
+  const std::vector<std::pair<double, double>> cases = {
+      {0.5, 0.2},  {1.02, 1.0},  {1.2, 0.7},  {1.2, 1.03},          {1.5, 1.1},         {1.1, 1.1},
+      {2.0, 0.0},  {1.03, 1.03}, {0.0, 0.0},  {1.1, 1.1 * (1 - 1e-9)}, {1.03 * (1 + 1e-12), 1.0}, {3.0, 2.9}};
+  for (const auto& [s1, s2] : cases) {
+    CAPTURE(s1);
+    CAPTURE(s2);
+    for (int rep = 0; rep < 20; ++rep) {
+      const M32 w = with_singular_values(s1, s2);
+      const M32 z = project(w, smax);
+      CHECK((z - reference(w, smax)).norm() <= 1e-12 * std::max(1.0, w.norm()));
+      // The result lies in the allowed set.
+      CHECK(Eigen::JacobiSVD<M32>(z).singularValues()[0] <= smax * (1 + 1e-12));
+    }
+  }
+}
+
