@@ -1,6 +1,7 @@
 // Three-column forward and back substitution over a CHOLMOD supernodal factor (supernodal_solve.hpp).
 //
-// Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_), b (n x 3)
+// Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_, and reversed_,
+//         the same values with the supernodes in reverse order, for the back substitution), b (n x 3)
 // Writes: w_ (the permuted right-hand side, solved in place), per subtree its own slice of buffer_, x
 //
 // The supernodes are numbered in postorder, so a subtree of the elimination tree is a contiguous range
@@ -114,14 +115,42 @@ inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end
 }
 
 // a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
-// [jbegin, jend).
+// [jbegin, jend). Four columns at a time, each still summed over its rows in order (the same result
+// whatever the range): twelve sums in flight instead of three.
 template <class T>
 inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
                        double* const a[3]) {
   const double* __restrict g0 = g[0];
   const double* __restrict g1 = g[1];
   const double* __restrict g2 = g[2];
-  for (int j = jbegin; j < jend; ++j) {
+  int j = jbegin;
+  for (; j + 4 <= jend; j += 4) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow;
+    const T* __restrict c1 = c0 + nsrow;
+    const T* __restrict c2 = c1 + nsrow;
+    const T* __restrict c3 = c2 + nsrow;
+    double x0 = 0, x1 = 0, x2 = 0, x3 = 0, y0 = 0, y1 = 0, y2 = 0, y3 = 0, w0 = 0, w1 = 0, w2 = 0, w3 = 0;
+    for (int i = ncols; i < nsrow; ++i) {
+      const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
+      const double h0 = g0[i], h1 = g1[i], h2 = g2[i];
+      x0 += l0 * h0;
+      x1 += l1 * h0;
+      x2 += l2 * h0;
+      x3 += l3 * h0;
+      y0 += l0 * h1;
+      y1 += l1 * h1;
+      y2 += l2 * h1;
+      y3 += l3 * h1;
+      w0 += l0 * h2;
+      w1 += l1 * h2;
+      w2 += l2 * h2;
+      w3 += l3 * h2;
+    }
+    const double sums[3][4] = {{x0, x1, x2, x3}, {y0, y1, y2, y3}, {w0, w1, w2, w3}};
+    for (int d = 0; d < 3; ++d)
+      for (int q = 0; q < 4; ++q) a[d][j + q] = sums[d][q];
+  }
+  for (; j < jend; ++j) {
     const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
     double a0 = 0.0, a1 = 0.0, a2 = 0.0;
     for (int i = ncols; i < nsrow; ++i) {
@@ -342,7 +371,8 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
 }
 
 void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x) {
-  substitute(View<double>(L, static_cast<const double*>(L->x)), L, b, x);
+  const View<double> v(L, static_cast<const double*>(L->x));
+  substitute(v, v, L, b, x);
 }
 
 void SupernodalSolve::round_values(const cholmod_factor* L) {
@@ -353,14 +383,28 @@ void SupernodalSolve::round_values(const cholmod_factor* L) {
       for (size_t i = 65536 * static_cast<size_t>(c); i < std::min<size_t>(L->xsize, 65536 * (c + size_t{1})); ++i)
         rounded_[i] = static_cast<float>(lx[i]);
   });
+  // The back substitution's copy: the supernodes last to first, so that it reads ascending addresses,
+  // the direction the hardware prefetcher follows (the 200k pillow's subtrees: 6.3-6.4 ms instead of
+  // 9.5-10.4 per back substitution; prefetching the next supernode in software gave 5%).
+  const int ns = static_cast<int>(L->nsuper);
+  const int* px = static_cast<const int*>(L->px);
+  reversed_px_.resize(ns + 1);
+  for (int k = 0; k <= ns; ++k) reversed_px_[k] = k < ns ? px[ns] - px[k + 1] : px[ns];
+  reversed_.resize(static_cast<size_t>(px[ns]));
+  par::parallel_for(0, ns, 256, [&](const par::Range& r) {
+    for (int32_t k = r.begin(); k != r.end(); ++k)
+      std::copy(rounded_.data() + px[k], rounded_.data() + px[k + 1], reversed_.data() + reversed_px_[k]);
+  });
 }
 
 void SupernodalSolve::solve_rounded(const cholmod_factor* L, const double* b, double* x) {
-  substitute(View<float>(L, rounded_.data()), L, b, x);
+  View<float> back(L, reversed_.data());
+  back.px = reversed_px_.data();
+  substitute(View<float>(L, rounded_.data()), back, L, b, x);
 }
 
 template <class V>
-void SupernodalSolve::substitute(const V& v, const cholmod_factor* L, const double* b, double* x) {
+void SupernodalSolve::substitute(const V& v, const V& vb, const cholmod_factor* L, const double* b, double* x) {
   const int* perm = static_cast<const int*>(L->Perm);
   const size_t n = static_cast<size_t>(n_);
   double* w = w_.data();
@@ -394,13 +438,13 @@ void SupernodalSolve::substitute(const V& v, const cholmod_factor* L, const doub
     else forward(v, k, w, n_, top_index_.data(), nullptr, scratch);
   }
   for (auto it = top_.rbegin(); it != top_.rend(); ++it) {
-    if (wide(v, *it)) backward_wide(v, *it, w, scratch);
-    else backward(v, *it, w, scratch);
+    if (wide(v, *it)) backward_wide(vb, *it, w, scratch);
+    else backward(vb, *it, w, scratch);
   }
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
     Rows3 task_scratch(max_rows_);
     for (int32_t t = r.begin(); t != r.end(); ++t)
-      for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(v, k, w, task_scratch);
+      for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(vb, k, w, task_scratch);
   });
   par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
     for (int32_t k = r.begin(); k != r.end(); ++k)

@@ -50,8 +50,11 @@ class SupernodalSolve {
   int32_t max_rows_ = 0;                         // the most rows of one supernode
   std::vector<double> buffer_;
   HugeVector<float> rounded_;                    // the factor's values as float (round_values)
+  HugeVector<float> reversed_;                   // the same, the supernodes in reverse order (back substitution)
+  std::vector<int> reversed_px_;                 // per supernode: its first value in reversed_
   template <class View>
-  void substitute(const View& v, const cholmod_factor_struct* factor, const double* b, double* x);                   // per subtree: its updates of the top columns (top_columns_ x 3)
+  void substitute(const View& forward, const View& backward, const cholmod_factor_struct* factor, const double* b,
+                  double* x);                   // per subtree: its updates of the top columns (top_columns_ x 3)
 };
 
 }  // namespace plushie
