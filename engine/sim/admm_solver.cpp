@@ -129,86 +129,116 @@ struct AdmmSolver::Impl {
     return maps;
   }
 
+  // Face f's share of a face pass (V = double), or faces f and f + 1 in the two lanes of a vector
+  // (V = Vec2): the same operations lane by lane, so each face gets the same bits either way.
+  template <class V>
+  void face_kernel(const SimMesh& m, int32_t f, bool update_multipliers, bool with_force, Sums& acc) {
+    using L = Lanes<V>;
+    const auto& ta = m.tri[f];
+    const auto& tb = m.tri[f + L::n - 1];
+    V X[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d)
+        X[k][d] = L::load2(&x[3 * static_cast<size_t>(ta[k]) + d], &x[3 * static_cast<size_t>(tb[k]) + d]);
+    const V A = L::load(&rest.area[f], 1);
+    double* zf = &z[6 * static_cast<size_t>(f)];
+    double* uf = &u[6 * static_cast<size_t>(f)];
+    const double* bf = &b[6 * static_cast<size_t>(f)];
+    V Z[6], U[6], B[6];
+    for (int i = 0; i < 6; ++i) {
+      Z[i] = L::load(zf + i, 6);
+      U[i] = L::load(uf + i, 6);
+      B[i] = L::load(bf + i, 6);
+    }
+    V f0[3], f1[3];
+    for (int d = 0; d < 3; ++d) {
+      f0[d] = B[0] * X[0][d] + B[2] * X[1][d] + B[4] * X[2][d];
+      f1[d] = B[1] * X[0][d] + B[3] * X[1][d] + B[5] * X[2][d];
+    }
+    if (update_multipliers) {
+      V w0[3], w1[3], z0[3], z1[3];
+      // Over-relaxed: the projection sees alpha F(x) + (1 - alpha) z_old instead of F(x).
+      for (int d = 0; d < 3; ++d) {
+        w0[d] = alpha * f0[d] + (1.0 - alpha) * Z[d] + U[d];
+        w1[d] = alpha * f1[d] + (1.0 - alpha) * Z[3 + d] + U[3 + d];
+      }
+      clamp_stretch_lanes(w0, w1, smax, z0, z1);
+      V p2 = L::splat(0.0);
+      for (int d = 0; d < 3; ++d) {
+        U[d] = w0[d] - z0[d];
+        U[3 + d] = w1[d] - z1[d];
+        Z[d] = z0[d];
+        Z[3 + d] = z1[d];
+        p2 += (f0[d] - z0[d]) * (f0[d] - z0[d]) + (f1[d] - z1[d]) * (f1[d] - z1[d]);
+      }
+      for (int i = 0; i < 6; ++i) {
+        L::store(zf + i, 6, Z[i]);
+        L::store(uf + i, 6, U[i]);
+      }
+      const V Ap2 = A * p2;
+      for (int l = 0; l < L::n; ++l) acc.primal += L::get(Ap2, l);
+    }
+    for (int l = 0; l < L::n; ++l) acc.area += L::get(A, l);
+    const V c[3][3] = {
+        {X[1][1] * X[2][2] - X[1][2] * X[2][1], X[1][2] * X[2][0] - X[1][0] * X[2][2], X[1][0] * X[2][1] - X[1][1] * X[2][0]},
+        {X[2][1] * X[0][2] - X[2][2] * X[0][1], X[2][2] * X[0][0] - X[2][0] * X[0][2], X[2][0] * X[0][1] - X[2][1] * X[0][0]},
+        {X[0][1] * X[1][2] - X[0][2] * X[1][1], X[0][2] * X[1][0] - X[0][0] * X[1][2], X[0][0] * X[1][1] - X[0][1] * X[1][0]}};
+    double* of = &rhs_out[9 * static_cast<size_t>(f)];
+    double* ff = &force_out[9 * static_cast<size_t>(f)];
+    const V rA = rho * A;
+    const double p6 = pressure / 6.0;
+    if (residual_form) {
+      // The right-hand side's share less the face's share of K x (rho A D^T F(x)): the x-update solves
+      // for the correction of x, and the product K x costs nothing here.
+      V e0[3], e1[3];
+      for (int d = 0; d < 3; ++d) {
+        e0[d] = Z[d] - U[d] - f0[d];
+        e1[d] = Z[3 + d] - U[3 + d] - f1[d];
+      }
+      for (int k = 0; k < 3; ++k) {
+        const V bj0 = B[2 * k], bj1 = B[2 * k + 1];
+        for (int d = 0; d < 3; ++d) {
+          const V pv = p6 * c[k][d];
+          L::store(of + 3 * k + d, 9, pv + rA * (bj0 * e0[d] + bj1 * e1[d]));
+          if (with_force) L::store(ff + 3 * k + d, 9, pv - rA * (bj0 * U[d] + bj1 * U[3 + d]));
+        }
+      }
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        const V bj0 = B[2 * k], bj1 = B[2 * k + 1];
+        for (int d = 0; d < 3; ++d) {
+          const V pv = p6 * c[k][d];
+          const V du = bj0 * U[d] + bj1 * U[3 + d];
+          const V dz = bj0 * Z[d] + bj1 * Z[3 + d];
+          L::store(of + 3 * k + d, 9, pv + rA * (dz - du));
+          if (with_force) L::store(ff + 3 * k + d, 9, pv - rA * du);
+        }
+      }
+    }
+  }
+
   // One pass over faces at the current x: optionally the z and u updates, then each face's corner
   // contributions to the next x-update's right-hand side (pressure + rho A D^T (z - u)), or with
   // residual_form to its residual at x (less rho A D^T F(x)), and to the force imbalance (pressure -
-  // rho A D^T u). Returns the primal sums.
+  // rho A D^T u). Returns the primal sums. Two faces at a time (face_kernel), the pass being bound by
+  // its arithmetic (1.85 x faster on two threads than on one): the 200k pillow's pass 8.8-9.6 ms instead
+  // of 12.0-12.7 (plushie_bench --iteration).
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     return par::deterministic_reduce(
         0, nf, kAdmmFaceGrain, Sums{},
         [&](const par::Range& r, Sums acc) {
-          for (int32_t f = r.begin(); f != r.end(); ++f) {
-            const auto& t = m.tri[f];
+          int32_t f = r.begin();
+          for (; f + 1 < r.end(); f += 2) {
             // The corners' positions are scattered over x (the mesher's vertex order): ask for a later
-            // face's corners now, so that their cache misses overlap this face's arithmetic.
-            if (f + kPrefetchAhead < r.end()) {
-              const auto& ahead = m.tri[f + kPrefetchAhead];
-              for (int k = 0; k < 3; ++k) __builtin_prefetch(&x[3 * static_cast<size_t>(ahead[k])]);
-            }
-            const double A = rest.area[f];
-            double* zf = &z[6 * static_cast<size_t>(f)];
-            double* uf = &u[6 * static_cast<size_t>(f)];
-            double f0[3], f1[3];
-            deformation(m, f, f0, f1);
-            if (update_multipliers) {
-              double w0[3], w1[3], z0[3], z1[3];
-              // Over-relaxed: the projection sees alpha F(x) + (1 - alpha) z_old instead of F(x).
-              double p2 = 0.0;
-              for (int d = 0; d < 3; ++d) {
-                w0[d] = alpha * f0[d] + (1.0 - alpha) * zf[d] + uf[d];
-                w1[d] = alpha * f1[d] + (1.0 - alpha) * zf[3 + d] + uf[3 + d];
+            // pair's corners now, so that their cache misses overlap this pair's arithmetic.
+            if (f + kPrefetchAhead + 1 < r.end())
+              for (int j = 0; j < 2; ++j) {
+                const auto& ahead = m.tri[f + kPrefetchAhead + j];
+                for (int k = 0; k < 3; ++k) __builtin_prefetch(&x[3 * static_cast<size_t>(ahead[k])]);
               }
-              clamp_stretch(w0, w1, smax, z0, z1);
-              for (int d = 0; d < 3; ++d) {
-                uf[d] = w0[d] - z0[d];
-                uf[3 + d] = w1[d] - z1[d];
-                zf[d] = z0[d];
-                zf[3 + d] = z1[d];
-                p2 += (f0[d] - z0[d]) * (f0[d] - z0[d]) + (f1[d] - z1[d]) * (f1[d] - z1[d]);
-              }
-              acc.primal += A * p2;
-            }
-            acc.area += A;
-            const double* x0 = &x[3 * t[0]];
-            const double* x1 = &x[3 * t[1]];
-            const double* x2 = &x[3 * t[2]];
-            const double c[3][3] = {
-                {x1[1] * x2[2] - x1[2] * x2[1], x1[2] * x2[0] - x1[0] * x2[2], x1[0] * x2[1] - x1[1] * x2[0]},
-                {x2[1] * x0[2] - x2[2] * x0[1], x2[2] * x0[0] - x2[0] * x0[2], x2[0] * x0[1] - x2[1] * x0[0]},
-                {x0[1] * x1[2] - x0[2] * x1[1], x0[2] * x1[0] - x0[0] * x1[2], x0[0] * x1[1] - x0[1] * x1[0]}};
-            const double* bf = &b[6 * static_cast<size_t>(f)];
-            double* of = &rhs_out[9 * static_cast<size_t>(f)];
-            double* ff = &force_out[9 * static_cast<size_t>(f)];
-            const double rA = rho * A, p6 = pressure / 6.0;
-            if (residual_form) {
-              // The right-hand side's share less the face's share of K x (rho A D^T F(x)): the x-update
-              // solves for the correction of x, and the product K x costs nothing here.
-              double e0[3], e1[3];
-              for (int d = 0; d < 3; ++d) {
-                e0[d] = zf[d] - uf[d] - f0[d];
-                e1[d] = zf[3 + d] - uf[3 + d] - f1[d];
-              }
-              for (int k = 0; k < 3; ++k) {
-                const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
-                for (int d = 0; d < 3; ++d) {
-                  const double pv = p6 * c[k][d];
-                  of[3 * k + d] = pv + rA * (bj0 * e0[d] + bj1 * e1[d]);
-                  if (with_force) ff[3 * k + d] = pv - rA * (bj0 * uf[d] + bj1 * uf[3 + d]);
-                }
-              }
-            } else {
-              for (int k = 0; k < 3; ++k) {
-                const double bj0 = bf[2 * k], bj1 = bf[2 * k + 1];
-                for (int d = 0; d < 3; ++d) {
-                  const double pv = p6 * c[k][d];
-                  const double du = bj0 * uf[d] + bj1 * uf[3 + d];
-                  const double dz = bj0 * zf[d] + bj1 * zf[3 + d];
-                  of[3 * k + d] = pv + rA * (dz - du);
-                  if (with_force) ff[3 * k + d] = pv - rA * du;
-                }
-              }
-            }
+            face_kernel<Vec2>(m, f, update_multipliers, with_force, acc);
           }
+          for (; f < r.end(); ++f) face_kernel<double>(m, f, update_multipliers, with_force, acc);
           return acc;
         },
         [](Sums a, Sums s) {

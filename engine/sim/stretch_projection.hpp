@@ -3,6 +3,10 @@
 // (the stretch limit of the ADMM solver's z-update, engine/sim/admm_solver.cpp).
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace plushie {
 
@@ -46,6 +50,79 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
     const double x0 = w0[d], x1 = w1[d];
     z0[d] = p00 * x0 + p01 * x1;
     z1[d] = p01 * x0 + p11 * x1;
+  }
+}
+
+// Two faces at once: GCC's vector of two doubles, and the same operations for one face as a double.
+// Every operation acts lane by lane as on a double (no fused multiply-add, no reassociation), so a face
+// gets the same bits in either lane as on its own.
+using Vec2 = double __attribute__((vector_size(16)));
+
+template <class V>
+struct Lanes;
+
+template <>
+struct Lanes<double> {
+  static constexpr int n = 1;
+  static double splat(double v) { return v; }
+  static double load(const double* p, std::size_t) { return *p; }
+  static double load2(const double* a, const double*) { return *a; }
+  static void store(double* p, std::size_t, double v) { *p = v; }
+  static double get(double v, int) { return v; }
+  static double sqrt(double v) { return std::sqrt(v); }
+  static double max0(double v) { return std::max(0.0, v); }
+  static double select(bool m, double a, double b) { return m ? a : b; }
+};
+
+template <>
+struct Lanes<Vec2> {
+  using Mask = decltype(Vec2{} > Vec2{});
+  static constexpr int n = 2;
+  static Vec2 splat(double v) { return Vec2{v, v}; }
+  // p: face f's value; stride: to the same value of face f + 1.
+  static Vec2 load(const double* p, std::size_t stride) { return Vec2{p[0], p[stride]}; }
+  static Vec2 load2(const double* a, const double* b) { return Vec2{*a, *b}; }
+  static void store(double* p, std::size_t stride, Vec2 v) {
+    p[0] = v[0];
+    p[stride] = v[1];
+  }
+  static double get(Vec2 v, int i) { return v[i]; }
+#if defined(__SSE2__)
+  static Vec2 sqrt(Vec2 v) { return _mm_sqrt_pd(v); }
+  // max(v, 0) as std::max(0.0, v) gives it, NaN and -0 included (maxpd returns its second operand then).
+  static Vec2 max0(Vec2 v) { return _mm_max_pd(v, Vec2{0.0, 0.0}); }
+#else
+  static Vec2 sqrt(Vec2 v) { return Vec2{std::sqrt(v[0]), std::sqrt(v[1])}; }
+  static Vec2 max0(Vec2 v) { return Vec2{std::max(0.0, v[0]), std::max(0.0, v[1])}; }
+#endif
+  static Vec2 select(Mask m, Vec2 a, Vec2 b) { return reinterpret_cast<Vec2>((reinterpret_cast<Mask>(a) & m) | (reinterpret_cast<Mask>(b) & ~m)); }
+};
+
+// clamp_stretch() for one face (V = double) or two (V = Vec2), without branches: every case is computed
+// and the right one selected (a discarded lane may divide by zero), so its result for a face is
+// clamp_stretch()'s to the bit, except that a non-finite w may give another non-finite z.
+template <class V>
+inline void clamp_stretch_lanes(const V w0[3], const V w1[3], double smax, V z0[3], V z1[3]) {
+  using L = Lanes<V>;
+  const V a = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
+  const V b = w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2];
+  const V c = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
+  const V mean = 0.5 * (a + c), dev2 = 0.25 * (a - c) * (a - c) + b * b;
+  const double s2max = smax * smax;
+  const V room = s2max - mean;
+  const V dev = L::sqrt(dev2);
+  const V l1 = mean + dev, l2 = L::max0(mean - dev);
+  const V s1 = L::sqrt(l1), s2 = L::sqrt(l2);
+  const V inv = 1.0 / (s1 * s2 * (s1 + s2));
+  const auto both = l2 > s2max;
+  const V k2 = L::select(both, smax * s1 * (s1 + s2) * inv, L::splat(1.0));
+  const V q = L::select(both, -smax * inv, (s2max - l1) / ((smax + s1) * s1 * (l1 - l2)));
+  const V p00 = k2 + q * (a - l2), p01 = q * b, p11 = k2 + q * (c - l2);
+  const auto keep = ((room >= 0.0) & (dev2 <= room * room)) | (l1 <= s2max);
+  for (int d = 0; d < 3; ++d) {
+    const V x0 = w0[d], x1 = w1[d];
+    z0[d] = L::select(keep, x0, p00 * x0 + p01 * x1);
+    z1[d] = L::select(keep, x1, p01 * x0 + p11 * x1);
   }
 }
 

@@ -341,3 +341,55 @@ TEST_CASE("the stretch projection equals clamping the singular values of an SVD,
   }
 }
 
+TEST_CASE("the two-lane stretch projection gives each face the bits of the one-face projection") {
+  // The face pass projects two faces at once (Vec2 lanes); a face's result must not depend on whether it
+  // was paired, nor on the case its neighbour in the other lane falls in.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1.2, 1.2);
+  std::uniform_int_distribution<int> pick(0, 4);
+  const double smax = 1.03;
+  const auto sample = [&](double w0[3], double w1[3]) {
+    const int kind = pick(rng);
+    for (int d = 0; d < 3; ++d) {
+      w0[d] = uni(rng);
+      w1[d] = uni(rng);
+    }
+    if (kind == 1)  // slack
+      for (int d = 0; d < 3; ++d) {
+        w0[d] *= 0.3;
+        w1[d] *= 0.3;
+      }
+    if (kind == 2) {  // isotropic, above the limit
+      w0[0] = 1.2, w0[1] = 0, w0[2] = 0;
+      w1[0] = 0, w1[1] = 1.2, w1[2] = 0;
+    }
+    if (kind == 3) {  // exactly at the limit in one direction
+      w0[0] = smax, w0[1] = 0, w0[2] = 0;
+      w1[0] = 0, w1[1] = 0.5, w1[2] = 0;
+    }
+  };
+  for (int rep = 0; rep < 2000; ++rep) {
+    double a0[3], a1[3], b0[3], b1[3];
+    sample(a0, a1);
+    sample(b0, b1);
+    Vec2 v0[3], v1[3], z0[3], z1[3];
+    for (int d = 0; d < 3; ++d) {
+      v0[d] = Vec2{a0[d], b0[d]};
+      v1[d] = Vec2{a1[d], b1[d]};
+    }
+    clamp_stretch_lanes(v0, v1, smax, z0, z1);
+    double ra0[3], ra1[3], rb0[3], rb1[3], sa0[3], sa1[3];
+    clamp_stretch(a0, a1, smax, ra0, ra1);
+    clamp_stretch(b0, b1, smax, rb0, rb1);
+    clamp_stretch_lanes<double>(a0, a1, smax, sa0, sa1);
+    for (int d = 0; d < 3; ++d) {
+      CHECK(z0[d][0] == ra0[d]);
+      CHECK(z1[d][0] == ra1[d]);
+      CHECK(z0[d][1] == rb0[d]);
+      CHECK(z1[d][1] == rb1[d]);
+      CHECK(sa0[d] == ra0[d]);
+      CHECK(sa1[d] == ra1[d]);
+    }
+  }
+}
+
