@@ -3,13 +3,16 @@
 // backed by transparent huge pages where the kernel offers them on request (madvise mode): the first
 // touch of a fresh 4 KiB page is a page fault, and on virtual machines like the project's measuring ones
 // those faults cost as much as the arithmetic that fills the array (about 3 ms per MB measured;
-// docs/solver.md, "Memory"). Smaller arrays come from the ordinary allocator.
+// docs/solver.md, "Memory"). Smaller arrays come from the ordinary allocator. A HugeVector's resize()
+// does not zero what it adds: fill it before reading.
 #include <sys/mman.h>
 
 #include <cstddef>
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace plushie {
@@ -44,6 +47,17 @@ struct HugePageAllocator {
   void deallocate(T* p, std::size_t n) noexcept {
     if (n * sizeof(T) < kHugePage) std::allocator<T>().deallocate(p, n);
     else std::free(p);
+  }
+  // resize() leaves new elements default-initialized (for numbers: not written): every user fills its
+  // arrays right after, in parallel loops, so the fresh pages are first touched there instead of in a
+  // one-thread memset (1.3% of the 200k bear's create went to zeroing the rounded factor's copies).
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const noexcept { return true; }
