@@ -16,6 +16,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,18 +35,70 @@
 
 namespace plushie {
 
+// The face pass four faces at a time where the processor has AVX2 (chosen at run time): the same
+// lane-generic code (admm_faces.inl) compiled once more for it, in its own namespace. Without FMA, so that
+// every face gets the same bits as with two lanes or one.
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+
+using Vec4 = double __attribute__((vector_size(32)));
+
+template <class V>
+struct Lanes;
+
+template <>
+struct Lanes<double> {
+  static constexpr int n = 1;
+  static double splat(double v) { return v; }
+  static double load(const double* p, std::size_t) { return *p; }
+  static double gather(const double* const p[1]) { return *p[0]; }
+  static void store(double* p, std::size_t, double v) { *p = v; }
+  static double get(double v, int) { return v; }
+  static double sqrt(double v) { return std::sqrt(v); }
+  static double max0(double v) { return std::max(0.0, v); }
+  static double select(bool m, double a, double b) { return m ? a : b; }
+};
+
+template <>
+struct Lanes<Vec4> {
+  using Mask = decltype(Vec4{} > Vec4{});
+  static constexpr int n = 4;
+  static Vec4 splat(double v) { return Vec4{v, v, v, v}; }
+  static Vec4 load(const double* p, std::size_t stride) { return Vec4{p[0], p[stride], p[2 * stride], p[3 * stride]}; }
+  static Vec4 gather(const double* const p[4]) { return Vec4{*p[0], *p[1], *p[2], *p[3]}; }
+  static void store(double* p, std::size_t stride, Vec4 v) {
+    p[0] = v[0];
+    p[stride] = v[1];
+    p[2 * stride] = v[2];
+    p[3 * stride] = v[3];
+  }
+  static double get(Vec4 v, int i) { return v[i]; }
+  static Vec4 sqrt(Vec4 v) { return _mm256_sqrt_pd(v); }
+  static Vec4 max0(Vec4 v) { return _mm256_max_pd(v, Vec4{0.0, 0.0, 0.0, 0.0}); }
+  static Vec4 select(Mask m, Vec4 a, Vec4 b) {
+    return reinterpret_cast<Vec4>((reinterpret_cast<Mask>(a) & m) | (reinterpret_cast<Mask>(b) & ~m));
+  }
+};
+
+#include "engine/sim/admm_faces.inl"
+
+}  // namespace avx2
+#pragma GCC pop_options
+
 namespace {
 
+void face_range_avx2(const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
+                     FaceSums& acc) {
+  avx2::face_range<avx2::Vec4>(fd, begin, end, update_multipliers, with_force, acc);
+}
+
 constexpr int64_t kCheckEvery = 4;
-constexpr int32_t kPrefetchAhead = 16;
 // The face pass does enough per face (a projection, a cross product) for two threads to pay from 4k faces
 // (the 2k pillow: 31 ms instead of 34); the engine's lighter kernels keep kFaceGrain.
 constexpr int32_t kAdmmFaceGrain = 2048;
 
-struct Sums {
-  double primal = 0.0;  // sum A |F - z|^2
-  double area = 0.0;
-};
+using Sums = FaceSums;
 
 }  // namespace
 
@@ -69,6 +122,7 @@ struct AdmmSolver::Impl {
   // The x-update solves for the correction of x from the residual b - K x (the supernodal factor, whose
   // substitutions may read it rounded), or for x from b (small meshes: CHOLMOD's simplicial factor).
   bool residual_form = false;
+  bool wide_lanes = false;  // the face pass four faces at a time (AVX2)
   std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
   // The seams' bending stiffness Kb (part of the system matrix) row by row, for the force imbalance.
   std::vector<int32_t> bend_offset, bend_vertex;
@@ -129,116 +183,21 @@ struct AdmmSolver::Impl {
     return maps;
   }
 
-  // Face f's share of a face pass (V = double), or faces f and f + 1 in the two lanes of a vector
-  // (V = Vec2): the same operations lane by lane, so each face gets the same bits either way.
-  template <class V>
-  void face_kernel(const SimMesh& m, int32_t f, bool update_multipliers, bool with_force, Sums& acc) {
-    using L = Lanes<V>;
-    const auto& ta = m.tri[f];
-    const auto& tb = m.tri[f + L::n - 1];
-    V X[3][3];
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d)
-        X[k][d] = L::load2(&x[3 * static_cast<size_t>(ta[k]) + d], &x[3 * static_cast<size_t>(tb[k]) + d]);
-    const V A = L::load(&rest.area[f], 1);
-    double* zf = &z[6 * static_cast<size_t>(f)];
-    double* uf = &u[6 * static_cast<size_t>(f)];
-    const double* bf = &b[6 * static_cast<size_t>(f)];
-    V Z[6], U[6], B[6];
-    for (int i = 0; i < 6; ++i) {
-      Z[i] = L::load(zf + i, 6);
-      U[i] = L::load(uf + i, 6);
-      B[i] = L::load(bf + i, 6);
-    }
-    V f0[3], f1[3];
-    for (int d = 0; d < 3; ++d) {
-      f0[d] = B[0] * X[0][d] + B[2] * X[1][d] + B[4] * X[2][d];
-      f1[d] = B[1] * X[0][d] + B[3] * X[1][d] + B[5] * X[2][d];
-    }
-    if (update_multipliers) {
-      V w0[3], w1[3], z0[3], z1[3];
-      // Over-relaxed: the projection sees alpha F(x) + (1 - alpha) z_old instead of F(x).
-      for (int d = 0; d < 3; ++d) {
-        w0[d] = alpha * f0[d] + (1.0 - alpha) * Z[d] + U[d];
-        w1[d] = alpha * f1[d] + (1.0 - alpha) * Z[3 + d] + U[3 + d];
-      }
-      clamp_stretch_lanes(w0, w1, smax, z0, z1);
-      V p2 = L::splat(0.0);
-      for (int d = 0; d < 3; ++d) {
-        U[d] = w0[d] - z0[d];
-        U[3 + d] = w1[d] - z1[d];
-        Z[d] = z0[d];
-        Z[3 + d] = z1[d];
-        p2 += (f0[d] - z0[d]) * (f0[d] - z0[d]) + (f1[d] - z1[d]) * (f1[d] - z1[d]);
-      }
-      for (int i = 0; i < 6; ++i) {
-        L::store(zf + i, 6, Z[i]);
-        L::store(uf + i, 6, U[i]);
-      }
-      const V Ap2 = A * p2;
-      for (int l = 0; l < L::n; ++l) acc.primal += L::get(Ap2, l);
-    }
-    for (int l = 0; l < L::n; ++l) acc.area += L::get(A, l);
-    const V c[3][3] = {
-        {X[1][1] * X[2][2] - X[1][2] * X[2][1], X[1][2] * X[2][0] - X[1][0] * X[2][2], X[1][0] * X[2][1] - X[1][1] * X[2][0]},
-        {X[2][1] * X[0][2] - X[2][2] * X[0][1], X[2][2] * X[0][0] - X[2][0] * X[0][2], X[2][0] * X[0][1] - X[2][1] * X[0][0]},
-        {X[0][1] * X[1][2] - X[0][2] * X[1][1], X[0][2] * X[1][0] - X[0][0] * X[1][2], X[0][0] * X[1][1] - X[0][1] * X[1][0]}};
-    double* of = &rhs_out[9 * static_cast<size_t>(f)];
-    double* ff = &force_out[9 * static_cast<size_t>(f)];
-    const V rA = rho * A;
-    const double p6 = pressure / 6.0;
-    if (residual_form) {
-      // The right-hand side's share less the face's share of K x (rho A D^T F(x)): the x-update solves
-      // for the correction of x, and the product K x costs nothing here.
-      V e0[3], e1[3];
-      for (int d = 0; d < 3; ++d) {
-        e0[d] = Z[d] - U[d] - f0[d];
-        e1[d] = Z[3 + d] - U[3 + d] - f1[d];
-      }
-      for (int k = 0; k < 3; ++k) {
-        const V bj0 = B[2 * k], bj1 = B[2 * k + 1];
-        for (int d = 0; d < 3; ++d) {
-          const V pv = p6 * c[k][d];
-          L::store(of + 3 * k + d, 9, pv + rA * (bj0 * e0[d] + bj1 * e1[d]));
-          if (with_force) L::store(ff + 3 * k + d, 9, pv - rA * (bj0 * U[d] + bj1 * U[3 + d]));
-        }
-      }
-    } else {
-      for (int k = 0; k < 3; ++k) {
-        const V bj0 = B[2 * k], bj1 = B[2 * k + 1];
-        for (int d = 0; d < 3; ++d) {
-          const V pv = p6 * c[k][d];
-          const V du = bj0 * U[d] + bj1 * U[3 + d];
-          const V dz = bj0 * Z[d] + bj1 * Z[3 + d];
-          L::store(of + 3 * k + d, 9, pv + rA * (dz - du));
-          if (with_force) L::store(ff + 3 * k + d, 9, pv - rA * du);
-        }
-      }
-    }
-  }
-
   // One pass over faces at the current x: optionally the z and u updates, then each face's corner
   // contributions to the next x-update's right-hand side (pressure + rho A D^T (z - u)), or with
   // residual_form to its residual at x (less rho A D^T F(x)), and to the force imbalance (pressure -
-  // rho A D^T u). Returns the primal sums. Two faces at a time (face_kernel), the pass being bound by
-  // its arithmetic (1.85 x faster on two threads than on one): the 200k pillow's pass 8.8-9.6 ms instead
-  // of 12.0-12.7 (plushie_bench --iteration).
+  // rho A D^T u). Returns the primal sums. The pass is bound by its arithmetic (1.85 x faster on two
+  // threads than on one), so it works on several faces at once (admm_faces.inl): the 200k pillow's pass
+  // 12.0-12.7 ms one face at a time, 8.8-9.6 two (SSE2), 5.7-6.0 four (AVX2; plushie_bench --iteration).
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
+    const FaceData fd{m.tri.data(), x.data(), rest.area.data(), b.data(), z.data(), u.data(), rhs_out.data(),
+                      force_out.data(), alpha, smax, rho, pressure, residual_form};
+    const bool avx2 = wide_lanes;
     return par::deterministic_reduce(
         0, nf, kAdmmFaceGrain, Sums{},
         [&](const par::Range& r, Sums acc) {
-          int32_t f = r.begin();
-          for (; f + 1 < r.end(); f += 2) {
-            // The corners' positions are scattered over x (the mesher's vertex order): ask for a later
-            // pair's corners now, so that their cache misses overlap this pair's arithmetic.
-            if (f + kPrefetchAhead + 1 < r.end())
-              for (int j = 0; j < 2; ++j) {
-                const auto& ahead = m.tri[f + kPrefetchAhead + j];
-                for (int k = 0; k < 3; ++k) __builtin_prefetch(&x[3 * static_cast<size_t>(ahead[k])]);
-              }
-            face_kernel<Vec2>(m, f, update_multipliers, with_force, acc);
-          }
-          for (; f < r.end(); ++f) face_kernel<double>(m, f, update_multipliers, with_force, acc);
+          if (avx2) face_range_avx2(fd, r.begin(), r.end(), update_multipliers, with_force, acc);
+          else face_range<Vec2>(fd, r.begin(), r.end(), update_multipliers, with_force, acc);
           return acc;
         },
         [](Sums a, Sums s) {
@@ -565,6 +524,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // Over-relaxation speeds the long way from a flat pattern; from a nearby equilibrium it overshoots
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
   s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
+  s.wide_lanes = params_.wide_lanes && __builtin_cpu_supports("avx2");
   s.rho = params_.rho_scale * s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);

@@ -59,6 +59,9 @@ struct AdmmParams {
   // Free vertices from which the factor is supernodal (with the project's parallel substitutions and the
   // rounded factor); below, CHOLMOD's simplicial factor and solve, faster for small meshes.
   int32_t supernodal_from = 10000;
+  // The face pass four faces at a time where the processor has AVX2, else two (the same results to the
+  // bit either way).
+  bool wide_lanes = true;
   int64_t max_iterations = 20000;             // guard
 };
 

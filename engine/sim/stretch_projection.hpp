@@ -2,8 +2,10 @@
 // The projection of a triangle's deformation gradient onto the allowed set {singular values <= smax}
 // (the stretch limit of the ADMM solver's z-update, engine/sim/admm_solver.cpp).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -53,6 +55,27 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
   }
 }
 
+// What the ADMM face pass reads and writes, per face (admm_solver.cpp): the triangles, the positions x
+// (3 per vertex), the rest areas, the rest gradients b (6 per face), the state z and u (6 each), and the
+// corners' shares of the next right-hand side and of the force imbalance (9 each).
+struct FaceData {
+  const std::array<int32_t, 3>* tri;
+  const double* x;
+  const double* area;
+  const double* b;
+  double* z;
+  double* u;
+  double* rhs_out;
+  double* force_out;
+  double alpha, smax, rho, pressure;
+  bool residual_form;
+};
+
+struct FaceSums {
+  double primal = 0.0;  // sum A |F - z|^2
+  double area = 0.0;
+};
+
 // Two faces at once: GCC's vector of two doubles, and the same operations for one face as a double.
 // Every operation acts lane by lane as on a double (no fused multiply-add, no reassociation), so a face
 // gets the same bits in either lane as on its own.
@@ -66,7 +89,7 @@ struct Lanes<double> {
   static constexpr int n = 1;
   static double splat(double v) { return v; }
   static double load(const double* p, std::size_t) { return *p; }
-  static double load2(const double* a, const double*) { return *a; }
+  static double gather(const double* const p[1]) { return *p[0]; }
   static void store(double* p, std::size_t, double v) { *p = v; }
   static double get(double v, int) { return v; }
   static double sqrt(double v) { return std::sqrt(v); }
@@ -81,7 +104,7 @@ struct Lanes<Vec2> {
   static Vec2 splat(double v) { return Vec2{v, v}; }
   // p: face f's value; stride: to the same value of face f + 1.
   static Vec2 load(const double* p, std::size_t stride) { return Vec2{p[0], p[stride]}; }
-  static Vec2 load2(const double* a, const double* b) { return Vec2{*a, *b}; }
+  static Vec2 gather(const double* const p[2]) { return Vec2{*p[0], *p[1]}; }
   static void store(double* p, std::size_t stride, Vec2 v) {
     p[0] = v[0];
     p[stride] = v[1];
@@ -98,32 +121,8 @@ struct Lanes<Vec2> {
   static Vec2 select(Mask m, Vec2 a, Vec2 b) { return reinterpret_cast<Vec2>((reinterpret_cast<Mask>(a) & m) | (reinterpret_cast<Mask>(b) & ~m)); }
 };
 
-// clamp_stretch() for one face (V = double) or two (V = Vec2), without branches: every case is computed
-// and the right one selected (a discarded lane may divide by zero), so its result for a face is
-// clamp_stretch()'s to the bit, except that a non-finite w may give another non-finite z.
-template <class V>
-inline void clamp_stretch_lanes(const V w0[3], const V w1[3], double smax, V z0[3], V z1[3]) {
-  using L = Lanes<V>;
-  const V a = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
-  const V b = w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2];
-  const V c = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
-  const V mean = 0.5 * (a + c), dev2 = 0.25 * (a - c) * (a - c) + b * b;
-  const double s2max = smax * smax;
-  const V room = s2max - mean;
-  const V dev = L::sqrt(dev2);
-  const V l1 = mean + dev, l2 = L::max0(mean - dev);
-  const V s1 = L::sqrt(l1), s2 = L::sqrt(l2);
-  const V inv = 1.0 / (s1 * s2 * (s1 + s2));
-  const auto both = l2 > s2max;
-  const V k2 = L::select(both, smax * s1 * (s1 + s2) * inv, L::splat(1.0));
-  const V q = L::select(both, -smax * inv, (s2max - l1) / ((smax + s1) * s1 * (l1 - l2)));
-  const V p00 = k2 + q * (a - l2), p01 = q * b, p11 = k2 + q * (c - l2);
-  const auto keep = ((room >= 0.0) & (dev2 <= room * room)) | (l1 <= s2max);
-  for (int d = 0; d < 3; ++d) {
-    const V x0 = w0[d], x1 = w1[d];
-    z0[d] = L::select(keep, x0, p00 * x0 + p01 * x1);
-    z1[d] = L::select(keep, x1, p01 * x0 + p11 * x1);
-  }
-}
+// clamp_stretch_lanes() and face_range(): the face pass's lane-generic code (admm_faces.inl), here for
+// the baseline instruction set; admm_solver.cpp includes it a second time for AVX2.
+#include "engine/sim/admm_faces.inl"
 
 }  // namespace plushie

@@ -268,6 +268,49 @@ TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shap
   CHECK(measure(strict.mesh).radius == doctest::Approx(measure(doubles.mesh).radius).epsilon(1e-4));
 }
 
+TEST_CASE("ADMM's face pass gives the same bits four faces at a time (AVX2) as two") {
+  auto solve = [](bool wide) {
+    Model m = test::pillow(4.0, 0.1);
+    AdmmParams params;
+    params.supernodal_from = 0;
+    params.wide_lanes = wide;
+    AdmmSolver s(params);
+    s.reset(m.mesh);
+    s.run(m.mesh, 20);
+    return m.mesh;
+  };
+  const SimMesh a = solve(true), b = solve(false);
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.z == b.z);
+}
+
+TEST_CASE("ADMM with pins: the supernodal path's residual form lands where the simplicial path's right-hand side does") {
+  // The supernodal path solves for the correction of x from a residual that sees every corner, pinned
+  // ones included; the simplicial path moves the pinned vertices' couplings to the right-hand side.
+  auto solve = [](int32_t supernodal_from) {
+    Model m = test::pillow(3.0, 0.4);
+    m.mesh.pinned[0] = 1;
+    m.mesh.pinned[7] = 1;
+    AdmmParams params;
+    params.supernodal_from = supernodal_from;
+    AdmmSolver s(params);
+    s.reset(m.mesh);
+    const SimStatus st = s.run(m.mesh, 5000);
+    CHECK(st.converged);
+    return m.mesh;
+  };
+  const Model start = test::pillow(3.0, 0.4);
+  const SimMesh a = solve(0), b = solve(1 << 30);
+  CHECK(a.x[0] == start.mesh.x[0]);
+  CHECK(a.y[7] == start.mesh.y[7]);
+  double worst = 0.0;
+  for (int32_t v = 0; v < a.num_vertices(); ++v)
+    worst = std::max(worst, double(std::hypot(a.x[v] - b.x[v], a.y[v] - b.y[v], a.z[v] - b.z[v])));
+  CHECK(worst < 1e-5 * 3.0);  // measured 2.5e-7
+  CHECK(a.volume() > 1.0);
+}
+
 TEST_CASE("ADMM holds pinned vertices where they are") {
   Model m = test::pillow(3.0, 0.4);
   m.mesh.pinned[0] = 1;
