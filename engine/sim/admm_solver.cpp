@@ -16,7 +16,11 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
+// The AVX2 face pass needs GCC's target pragma (clang, which builds the fuzzers, ignores it).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PLUSHIE_AVX2_LANES 1
 #include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -38,6 +42,7 @@ namespace plushie {
 // The face pass four faces at a time where the processor has AVX2 (chosen at run time): the same
 // lane-generic code (admm_faces.inl) compiled once more for it, in its own namespace. Without FMA, so that
 // every face gets the same bits as with two lanes or one.
+#if defined(PLUSHIE_AVX2_LANES)
 #pragma GCC push_options
 #pragma GCC target("avx2")
 namespace avx2 {
@@ -45,20 +50,7 @@ namespace avx2 {
 using Vec4 = double __attribute__((vector_size(32)));
 
 template <class V>
-struct Lanes;
-
-template <>
-struct Lanes<double> {
-  static constexpr int n = 1;
-  static double splat(double v) { return v; }
-  static double load(const double* p, std::size_t) { return *p; }
-  static double gather(const double* const p[1]) { return *p[0]; }
-  static void store(double* p, std::size_t, double v) { *p = v; }
-  static double get(double v, int) { return v; }
-  static double sqrt(double v) { return std::sqrt(v); }
-  static double max0(double v) { return std::max(0.0, v); }
-  static double select(bool m, double a, double b) { return m ? a : b; }
-};
+struct Lanes : plushie::Lanes<V> {};  // one face at a time: the baseline's
 
 template <>
 struct Lanes<Vec4> {
@@ -85,13 +77,23 @@ struct Lanes<Vec4> {
 
 }  // namespace avx2
 #pragma GCC pop_options
+#endif
 
 namespace {
 
+#if defined(PLUSHIE_AVX2_LANES)
+bool has_avx2() { return __builtin_cpu_supports("avx2"); }
 void face_range_avx2(const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
                      FaceSums& acc) {
   avx2::face_range<avx2::Vec4>(fd, begin, end, update_multipliers, with_force, acc);
 }
+#else
+bool has_avx2() { return false; }
+void face_range_avx2(const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
+                     FaceSums& acc) {
+  face_range<Vec2>(fd, begin, end, update_multipliers, with_force, acc);
+}
+#endif
 
 constexpr int64_t kCheckEvery = 4;
 // The face pass does enough per face (a projection, a cross product) for two threads to pay from 4k faces
@@ -524,7 +526,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // Over-relaxation speeds the long way from a flat pattern; from a nearby equilibrium it overshoots
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
   s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
-  s.wide_lanes = params_.wide_lanes && __builtin_cpu_supports("avx2");
+  s.wide_lanes = params_.wide_lanes && has_avx2();
   s.rho = params_.rho_scale * s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);
