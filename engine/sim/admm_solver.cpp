@@ -362,6 +362,35 @@ struct AdmmSolver::Impl {
         }
     });
   }
+
+  // The penalty's scale relative to AdmmParams::rho_scale: rho_soft once the stress lags the stretch
+  // (the iteration's residual balancing), back to 1 for good if the softer one diverges.
+  double rho_factor = 1.0;
+  bool rho_balanced = false;       // this reset's balancing check has fired
+  bool rho_soft_failed = false;    // the softer penalty swung since the last cold reset: not again
+  double rho_soft_residual = 0.0;  // the force residual when it was softened
+  double rho_soft_stretch = 0.0;   // and the stretch residual (0: taken at the next check)
+  // Changes rho to new_rho: refactors K (same pattern) and rescales u so that the stress rho u stays.
+  void set_rho(const SimMesh& m, double new_rho) {
+    const double scale = rho / new_rho;
+    par::parallel_for(0, nf, kFaceGrain, [&](const par::Range& r) {
+      for (size_t k = 6 * static_cast<size_t>(r.begin()); k != 6 * static_cast<size_t>(r.end()); ++k) u[k] *= scale;
+    });
+    rho = new_rho;
+    fill_values(m);
+    {
+      const CholmodGuard guard;
+      chol.factorize(K);
+    }
+    if (chol.info() != Eigen::Success)
+      throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
+    if (use_rounded) {
+      substitution.round_values(chol.factor());
+      check_rounded = true;
+    }
+    face_pass(m, false, true);
+    force_residual = gather(m, true);
+  }
 };
 
 
@@ -489,6 +518,8 @@ void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
 }
 
 bool AdmmSolver::uses_rounded_factor() const { return impl_->use_rounded && !impl_->check_rounded; }
+double AdmmSolver::rho_factor() const { return impl_->rho_factor; }
+bool AdmmSolver::rho_swung() const { return impl_->rho_soft_failed; }
 
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
 AdmmSolver::~AdmmSolver() = default;
@@ -527,7 +558,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
   s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
   s.wide_lanes = params_.wide_lanes && has_avx2();
-  s.rho = params_.rho_scale * s.pressure * size / 2.0;
+  const double rho_unit = s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);
   s.load2 = 0.0;
@@ -541,6 +572,15 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       s.free_vertices.push_back(v);
     }
   const int32_t n = static_cast<int32_t>(s.free_vertices.size());
+  // A softened penalty carries over to the next equilibrium of the same triangles (a fit step): it was
+  // needed there, and softening again would cost a second factorization. Multipliers that carry over
+  // (kept, or mapped onto a new mesh) are rescaled to this reset's rho, so that the stress stays.
+  if (!warm) s.rho_soft_failed = false;
+  const double last_factor = s.rho_factor;
+  s.rho_factor = warm && same_topology && !s.rho_soft_failed && n >= params_.supernodal_from ? last_factor : 1.0;
+  const double u_scale = last_factor / s.rho_factor;
+  s.rho_balanced = s.rho_factor != 1.0;
+  s.rho = params_.rho_scale * s.rho_factor * rho_unit;
   // The system matrix. After a fit step (same triangles, pins and seam-bending entries) only its values
   // change: they are summed in place, column by column, through the slots found with the pattern.
   const double kb = params_.seam_bending * s.pressure * std::pow(size, 4);
@@ -601,7 +641,12 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       }
     }
   });
-  if (!(warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf))) {
+  const bool keeps_multipliers = warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf);
+  if (keeps_multipliers && u_scale != 1.0)
+    par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
+      for (size_t k = 6 * static_cast<size_t>(r.begin()); k != 6 * static_cast<size_t>(r.end()); ++k) s.u[k] *= u_scale;
+    });
+  if (!keeps_multipliers) {
     // Cold start: z = F(x) projected; no stress yet, or the stress carried over a remesh.
     s.z.resize(6 * static_cast<size_t>(s.nf));
     s.u.resize(6 * static_cast<size_t>(s.nf));
@@ -620,16 +665,55 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
           uf[d] = M[3 * d] * f0[0] + M[3 * d + 1] * f0[1] + M[3 * d + 2] * f0[2];
           uf[3 + d] = M[3 * d] * f1[0] + M[3 * d + 1] * f1[1] + M[3 * d + 2] * f1[2];
         }
+        if (u_scale != 1.0)
+          for (int k = 0; k < 6; ++k) uf[k] *= u_scale;
       }
     });
   }
   s.tri = mesh.tri;
   s.face_pass(mesh, false, true);
   s.force_residual = s.gather(mesh, true);
+  s.rho_soft_stretch = 0.0;  // a carried soft penalty is judged against this equilibrium's first check
   status_ = {};
   phase_times_ = {};
   status_.residual = s.force_residual;
   stretch_residual_ = 0.0;
+}
+
+void AdmmSolver::balance_rho(SimMesh& mesh) {
+  // Residual balancing (Boyd et al. 2011, 3.4.1), once per equilibrium: where the stress lags far behind
+  // the stretch (the force imbalance, in units of its tolerance, over rho_balance times the stretch
+  // residual in its own), the penalty holds the cloth back more than the limit needs, the case of the
+  // wrinkled cloth at a star's crotches; a softer one lets it settle sooner. Only where an iteration is
+  // dear (the supernodal path), since each change is a factorization.
+  Impl& s = *impl_;
+  if (status_.converged || !s.residual_form || !(params_.rho_soft > 0 && params_.rho_soft < 1)) return;
+  if (!s.rho_balanced) {
+    if (s.rho_soft_failed || status_.cycles < params_.rho_balance_after) return;
+    const double qf = s.force_residual / params_.residual_tolerance;
+    const double qs = stretch_residual_ / params_.stretch_residual_tolerance;
+    if (!(qf > 1.0 && qf > params_.rho_balance * qs)) return;
+    s.rho_balanced = true;
+    s.rho_soft_residual = s.force_residual;
+    s.rho_soft_stretch = stretch_residual_;
+    s.rho_factor = params_.rho_soft;
+    s.set_rho(mesh, s.rho * params_.rho_soft);
+    return;
+  }
+  if (s.rho_factor == 1.0) return;
+  if (s.rho_soft_stretch == 0.0) {  // carried over from the last equilibrium: this one's first check
+    s.rho_soft_residual = s.force_residual;
+    s.rho_soft_stretch = stretch_residual_;
+    return;
+  }
+  // Too soft for this shape: the stretch (or the imbalance) grows where it should fall, a smooth mode
+  // swinging under the linearized pressure (a taut pillow). Back to the stable penalty, for this
+  // cloth's later equilibria too.
+  if (!(stretch_residual_ <= 2.0 * s.rho_soft_stretch && s.force_residual <= 2.0 * s.rho_soft_residual)) {
+    s.rho_soft_failed = true;
+    s.set_rho(mesh, s.rho / s.rho_factor);
+    s.rho_factor = 1.0;
+  }
 }
 
 SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
@@ -666,6 +750,7 @@ SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
     status_.converged =
         s.force_residual < params_.residual_tolerance && stretch_residual_ < params_.stretch_residual_tolerance;
     status_.exhausted = !status_.converged && status_.exhausted;
+    balance_rho(mesh);
   }
   for (int32_t v = 0; v < s.nv; ++v) {
     mesh.x[v] = static_cast<float>(s.x[3 * v]);

@@ -15,6 +15,8 @@
 //
 // over-relaxed on a cold start (F_t(x) replaced by alpha F_t(x) + (1 - alpha) z_t in the last two lines,
 // alpha = 1.5): the classic cheap speed-up of ADMM, a third fewer iterations from a flat pattern.
+// Where the stress lags far behind the stretch (wrinkled cloth, the penalty holding the tension field
+// back), rho is softened once per equilibrium (residual balancing, AdmmParams::rho_soft).
 //
 // At convergence F_t = z_t (the limit holds exactly, not up to a penalty's give), and rho u_t is the
 // cloth's stress (first Piola-Kirchhoff), which balances the pressure. Why this beats the penalty: the
@@ -62,6 +64,15 @@ struct AdmmParams {
   // The face pass four faces at a time where the processor has AVX2, else two (the same results to the
   // bit either way).
   bool wide_lanes = true;
+  // Residual balancing: once per equilibrium, from the rho_balance_after-th iteration, when the force
+  // imbalance (in units of residual_tolerance) exceeds rho_balance times the stretch residual (in units
+  // of stretch_residual_tolerance), rho is scaled by rho_soft (one numeric refactorization), and stays so
+  // for the later equilibria of the same triangles; back to rho_scale until the next cold start if the
+  // stretch or the imbalance then doubles. Only on the supernodal path (supernodal_from). rho_soft 1
+  // turns it off.
+  double rho_balance = 3.0;
+  double rho_soft = 0.625;
+  int64_t rho_balance_after = 32;
   int64_t max_iterations = 20000;             // guard
 };
 
@@ -74,6 +85,10 @@ class AdmmSolver final : public Solver {
   SimStatus run(SimMesh& mesh, int64_t budget) override;
   const SimStatus& status() const override { return status_; }
   double stretch_residual() const { return stretch_residual_; }
+  // The penalty now, relative to AdmmParams::rho_scale (rho_soft once residual balancing softened it), and
+  // whether a softened penalty swung and was taken back since the last cold start.
+  double rho_factor() const;
+  bool rho_swung() const;
   // Whether the substitutions read the rounded factor (false: off, not checked yet, or it fell short).
   bool uses_rounded_factor() const;
   // Wall time spent in each part of the iterations since the last reset (for profiling the kernels:
@@ -88,6 +103,7 @@ class AdmmSolver final : public Solver {
 
  private:
   struct Impl;
+  void balance_rho(SimMesh& mesh);
   AdmmParams params_;
   SimStatus status_;
   double stretch_residual_ = 0.0;

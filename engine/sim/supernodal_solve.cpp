@@ -9,12 +9,14 @@
 // factor, and the "top" supernodes above them. Forward: each subtree, as one task, eliminates its
 // supernodes in order; its updates of its own columns go to w_, its updates of top columns (rows of
 // ancestors outside it) to its own slice of buffer_. The slices are then subtracted from w_ in subtree
-// order, and the top supernodes are eliminated on one thread. Backward: the top supernodes first, then
-// each subtree reads only its own columns and the top's, and writes only its own.
+// order, and the top supernodes are eliminated one after another, a large one's rows split across
+// threads and its diagonal block solved in panels (each panel's triangle on one thread, its update of the
+// block's other rows on all). Backward: the top supernodes first, then each subtree reads only its own
+// columns and the top's, and writes only its own.
 //
 // Why the result does not depend on the thread count: the split depends only on the factor's structure,
-// each task does the same arithmetic in the same order wherever it runs, and the slices are combined in
-// a fixed order. (The result differs from CHOLMOD's own solve in the last bits: other summation order.)
+// each task does the same arithmetic in the same order wherever it runs, the slices are combined in a
+// fixed order, and a row split across threads or panels gets its sums in the same order either way. (The result differs from CHOLMOD's own solve in the last bits: other summation order.)
 #include "engine/sim/supernodal_solve.hpp"
 
 #include <cholmod.h>
@@ -185,6 +187,88 @@ inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* c
   }
 }
 
+// The diagonal blocks of the largest supernodes (the top separators, up to 1,500 columns at 200k
+// vertices) hold a third of the top's values: solved in panels of kPanel columns, each panel's triangle
+// on one thread and its update of the rows below it (forward) or the sums it needs from them (backward)
+// on every thread. The forward pass subtracts in the same order as diagonal_forward (ascending columns
+// for every row), so it gives the same bits; the backward pass sums each column's rows from the last
+// up, whatever the panels, so its result does not depend on the thread count either.
+constexpr int kPanel = 128;
+// A wide supernode whose diagonal block is solved in panels.
+template <class T>
+inline bool paneled(const View<T>& L, int k) { return L.super[k + 1] - L.super[k] >= 2 * kPanel; }
+
+template <class T>
+void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, double* const z[3]) {
+  double* __restrict z0 = z[0];
+  double* __restrict z1 = z[1];
+  double* __restrict z2 = z[2];
+  for (int p0 = 0; p0 < ncols; p0 += kPanel) {
+    const int p1 = std::min(p0 + kPanel, ncols);
+    for (int j = p0; j < p1; ++j) {
+      const T* col = Lx + static_cast<size_t>(j) * nsrow;
+      const double d = static_cast<double>(col[j]);
+      const double a0 = z0[j] /= d, a1 = z1[j] /= d, a2 = z2[j] /= d;
+      for (int i = j + 1; i < p1; ++i) {
+        const double l = col[i];
+        z0[i] -= l * a0;
+        z1[i] -= l * a1;
+        z2[i] -= l * a2;
+      }
+    }
+    if (p1 == ncols) break;
+    par::parallel_for(p1, ncols, 256, [&](const par::Range& range) {
+      for (int j = p0; j < p1; ++j) {
+        const T* col = Lx + static_cast<size_t>(j) * nsrow;
+        const double a0 = z0[j], a1 = z1[j], a2 = z2[j];
+        for (int i = range.begin(); i != range.end(); ++i) {
+          const double l = col[i];
+          z0[i] -= l * a0;
+          z1[i] -= l * a1;
+          z2[i] -= l * a2;
+        }
+      }
+    });
+  }
+}
+
+template <class T>
+void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, double* const a[3], double* wk) {
+  for (int p1 = ncols; p1 > 0; p1 -= kPanel) {
+    const int p0 = std::max(0, p1 - kPanel);
+    if (p1 < ncols)
+      par::parallel_for(p0, p1, 16, [&](const par::Range& range) {
+        for (int j = range.begin(); j != range.end(); ++j) {
+          const T* col = Lx + static_cast<size_t>(j) * nsrow;
+          double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+          for (int i = ncols - 1; i >= p1; --i) {
+            const double l = col[i];
+            a0 += l * wk[3 * i];
+            a1 += l * wk[3 * i + 1];
+            a2 += l * wk[3 * i + 2];
+          }
+          a[0][j] = a0;
+          a[1][j] = a1;
+          a[2][j] = a2;
+        }
+      });
+    for (int j = p1 - 1; j >= p0; --j) {
+      const T* col = Lx + static_cast<size_t>(j) * nsrow;
+      double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+      for (int i = p1 - 1; i > j; --i) {
+        const double l = col[i];
+        a0 += l * wk[3 * i];
+        a1 += l * wk[3 * i + 1];
+        a2 += l * wk[3 * i + 2];
+      }
+      const double d = static_cast<double>(col[j]);
+      wk[3 * j] = (wk[3 * j] - a0) / d;
+      wk[3 * j + 1] = (wk[3 * j + 1] - a1) / d;
+      wk[3 * j + 2] = (wk[3 * j + 2] - a2) / d;
+    }
+  }
+}
+
 // Supernode k of the factor: its first column, its columns and rows, its values and row indices.
 template <class T>
 struct Supernode {
@@ -247,7 +331,13 @@ inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
 template <class T>
 void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
   const Supernode<T> sn(L, k);
-  forward_diagonal(sn, w, r);
+  double* wk = w + 3 * static_cast<size_t>(sn.k1);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  if (paneled(L, k)) diagonal_forward_panels(sn.Lx, sn.ncols, sn.nsrow, r.c);
+  else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, r.c);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
   par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
     Rows3 sums(static_cast<int>(range.size()));
     below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums.c);
@@ -265,7 +355,8 @@ void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
   par::parallel_for(0, sn.ncols, 16, [&](const par::Range& range) {
     below_dots(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, r.c);
   });
-  diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
+  if (paneled(L, k)) diagonal_backward_panels(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
+  else diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
 }
 
 // A top supernode worth splitting across threads.
@@ -355,11 +446,13 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
   top_index_.assign(n_, -1);
   top_columns_ = 0;
   wide_top_ = 0;
+  paneled_top_ = 0;
   double top_work = 0.0;
   for (int k = 0; k < ns; ++k)
     if (is_top[k]) {
       top_.push_back(k);
       wide_top_ += wide(v, k);
+      paneled_top_ += wide(v, k) && paneled(v, k);
       top_work += static_cast<double>(v.super[k + 1] - v.super[k]) * (v.pi[k + 1] - v.pi[k]);
       for (int c = v.super[k]; c < v.super[k + 1]; ++c) top_index_[c] = top_columns_++;
     }

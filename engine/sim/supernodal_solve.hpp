@@ -35,6 +35,7 @@ class SupernodalSolve {
   int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }
   double top_fraction() const { return top_fraction_; }  // share of the factor's entries outside the subtrees
   int32_t wide_top() const { return wide_top_; }          // top supernodes large enough to split across threads
+  int32_t paneled_top() const { return paneled_top_; }    // ... whose diagonal blocks are solved in panels
 
  private:
   bool ready_ = false;
@@ -45,6 +46,7 @@ class SupernodalSolve {
   std::vector<int32_t> top_index_;               // per column: its slot among the top supernodes' columns, or -1
   int32_t top_columns_ = 0;
   int32_t wide_top_ = 0;
+  int32_t paneled_top_ = 0;
   double top_fraction_ = 0.0;
   std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
   int32_t max_rows_ = 0;                         // the most rows of one supernode

@@ -230,6 +230,101 @@ TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pat
   CHECK(r.thickness == doctest::Approx(p.thickness).epsilon(0.005));
 }
 
+namespace {
+
+// A flat two-sided pattern cut from a five-armed star (arms 1.6 x the crotches' radius), as create's
+// construct makes it, without its coarse first fit.
+Model flat_star(double edge_length) {
+  Polyline2 star;
+  for (int i = 0; i < 200; ++i) {
+    const double a = 2 * std::numbers::pi * i / 200;
+    const double r = 8.0 * (1.0 + 0.3 * std::cos(5 * a));
+    star.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  Model m;
+  m.edge_length = edge_length;
+  ops::CreateParams as_cut;
+  as_cut.coarse_vertices = 0;
+  ops::CreateOperation op(star, View{}, as_cut);
+  op.construct(m);
+  return m;
+}
+
+struct Extent {
+  double x, y, z, volume;
+};
+Extent extent(const SimMesh& m) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+  for (int32_t v = 0; v < m.num_vertices(); ++v) {
+    const Eigen::Vector3d p(m.x[v], m.y[v], m.z[v]);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return {hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z(), m.volume()};
+}
+
+}  // namespace
+
+TEST_CASE("ADMM's residual balancing softens rho where the stress lags the stretch, and reaches the same shape" *
+          doctest::skip(kSanitized)) {
+  // A star's wrinkled crotches: the imbalance lags the stretch residual, rho is softened once.
+  Model fixed = flat_star(0.12), balanced = fixed;
+  REQUIRE(fixed.mesh.num_vertices() > 20000);
+  AdmmParams off;
+  off.rho_soft = 1.0;
+  AdmmSolver a(off), b;
+  a.reset(fixed.mesh);
+  b.reset(balanced.mesh);
+  const SimStatus sa = a.run(fixed.mesh, 100000), sb = b.run(balanced.mesh, 100000);
+  REQUIRE(sa.converged);
+  REQUIRE(sb.converged);
+  MESSAGE("star: " << sa.cycles << " iterations at a fixed rho, " << sb.cycles << " balanced");
+  CHECK(a.rho_factor() == 1.0);
+  CHECK(b.rho_factor() == AdmmParams{}.rho_soft);
+  CHECK_FALSE(b.rho_swung());
+  CHECK(sb.cycles < sa.cycles);
+  const Extent ea = extent(fixed.mesh), eb = extent(balanced.mesh);
+  const double size = std::max(ea.x, ea.y);
+  CHECK(std::abs(ea.x - eb.x) < 0.005 * size);
+  CHECK(std::abs(ea.y - eb.y) < 0.005 * size);
+  CHECK(std::abs(ea.z - eb.z) < 0.005 * size);
+  CHECK(std::cbrt(eb.volume) == doctest::Approx(std::cbrt(ea.volume)).epsilon(0.005));
+
+  // A taut pillow's residuals stay balanced: its rho is left alone.
+  Model disc = test::pillow(10.0, 0.23);
+  AdmmSolver c;
+  c.reset(disc.mesh);
+  REQUIRE(c.run(disc.mesh, 100000).converged);
+  CHECK(c.rho_factor() == 1.0);
+}
+
+TEST_CASE("ADMM takes back a softened rho that swings, and still reaches the stuffed shape") {
+  // Softened at once and far too soft (0.3 x, where 0.5 x is the pillow's edge of stability): the stretch
+  // grows, rho goes back, and the shape is the fixed rho's.
+  Model fixed = test::pillow(10.0, 0.3), swung = fixed;
+  REQUIRE(fixed.mesh.num_vertices() > 10000);
+  AdmmParams off, harsh;
+  off.rho_soft = 1.0;
+  harsh.rho_balance = 0.0;
+  harsh.rho_soft = 0.3;
+  AdmmSolver a(off), b(harsh);
+  a.reset(fixed.mesh);
+  b.reset(swung.mesh);
+  const SimStatus sa = a.run(fixed.mesh, 100000), sb = b.run(swung.mesh, 100000);
+  REQUIRE(sa.converged);
+  REQUIRE(sb.converged);
+  MESSAGE("pillow: " << sa.cycles << " iterations at a fixed rho, " << sb.cycles << " softened and taken back");
+  CHECK(b.rho_swung());
+  CHECK(b.rho_factor() == 1.0);
+  const Shape p = measure(fixed.mesh), q = measure(swung.mesh);
+  CHECK(q.radius == doctest::Approx(p.radius).epsilon(0.005));
+  CHECK(q.thickness == doctest::Approx(p.thickness).epsilon(0.01));
+  // A later warm equilibrium of the same cloth does not soften again.
+  b.reset(swung.mesh, true);
+  REQUIRE(b.run(swung.mesh, 100000).converged);
+  CHECK(b.rho_factor() == 1.0);
+}
+
 TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shape in the same iterations") {
   Model doubles = test::pillow(10.0, 0.5), rounded = doubles;
   // The supernodal factor at this size too (by default it starts at 10k free vertices).

@@ -59,6 +59,7 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     REQUIRE(sub.analyze(chol.factor()));
     if (edge < 1.0) CHECK(sub.subtrees() >= 8);
     if (edge < 0.3) CHECK(sub.wide_top() >= 1);
+    if (edge < 0.3) CHECK(sub.paneled_top() >= 1);
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> uni(-1.0, 1.0);
     Eigen::MatrixXd b(K.rows(), 3);
