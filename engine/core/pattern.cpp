@@ -17,6 +17,8 @@ Patch Patch::from_triangles(int32_t id, std::string name, const std::vector<Eige
   Patch p;
   p.id = id;
   p.name = std::move(name);
+  // Reserved up front: a 200k patch otherwise grows its arrays a dozen times.
+  p.mesh_.reserve(uv.size(), uv.size() + triangles.size() + 1, triangles.size());
   std::vector<PatchMesh::VertexHandle> vh;
   vh.reserve(uv.size());
   for (size_t i = 0; i < uv.size(); ++i) {
