@@ -368,6 +368,7 @@ struct AdmmSolver::Impl {
   double rho_factor = 1.0;
   bool rho_balanced = false;       // this reset's balancing check has fired
   bool rho_soft_failed = false;    // the softer penalty swung since the last cold reset: not again
+  bool stress_lagged = false;      // this equilibrium met the balancing rule (on a small mesh too)
   double rho_soft_residual = 0.0;  // the force residual when it was softened
   double rho_soft_stretch = 0.0;   // and the stretch residual (0: taken at the next check)
   // Changes rho to new_rho: refactors K (same pattern) and rescales u so that the stress rho u stays.
@@ -520,6 +521,7 @@ void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
 bool AdmmSolver::uses_rounded_factor() const { return impl_->use_rounded && !impl_->check_rounded; }
 double AdmmSolver::rho_factor() const { return impl_->rho_factor; }
 bool AdmmSolver::rho_swung() const { return impl_->rho_soft_failed; }
+bool AdmmSolver::stress_lagged() const { return impl_->stress_lagged; }
 
 AdmmSolver::AdmmSolver(AdmmParams params) : params_(params), impl_(std::make_unique<Impl>()) {}
 AdmmSolver::~AdmmSolver() = default;
@@ -572,12 +574,16 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
       s.free_vertices.push_back(v);
     }
   const int32_t n = static_cast<int32_t>(s.free_vertices.size());
-  // A softened penalty carries over to the next equilibrium of the same triangles (a fit step): it was
-  // needed there, and softening again would cost a second factorization. Multipliers that carry over
-  // (kept, or mapped onto a new mesh) are rescaled to this reset's rho, so that the stress stays.
+  // A softened penalty carries over to the next equilibrium of the same cloth (a fit step, a remesh): it
+  // was needed there, and softening again would cost a second factorization. So does the verdict of a
+  // mesh too small to soften (create's coarse level) onto a finer one. Multipliers that carry over (kept,
+  // or mapped onto a new mesh) are rescaled to this reset's rho, so that the stress stays.
   if (!warm) s.rho_soft_failed = false;
   const double last_factor = s.rho_factor;
-  s.rho_factor = warm && same_topology && !s.rho_soft_failed && n >= params_.supernodal_from ? last_factor : 1.0;
+  const bool large = n >= params_.supernodal_from && params_.rho_soft > 0 && params_.rho_soft < 1;
+  if (!(warm && !s.rho_soft_failed && large)) s.rho_factor = 1.0;
+  else if (!same_topology) s.rho_factor = s.stress_lagged ? params_.rho_soft : 1.0;
+  s.stress_lagged = s.rho_factor != 1.0;  // a carried softer rho: this cloth lags
   const double u_scale = last_factor / s.rho_factor;
   s.rho_balanced = s.rho_factor != 1.0;
   s.rho = params_.rho_scale * s.rho_factor * rho_unit;
@@ -687,13 +693,15 @@ void AdmmSolver::balance_rho(SimMesh& mesh) {
   // wrinkled cloth at a star's crotches; a softer one lets it settle sooner. Only where an iteration is
   // dear (the supernodal path), since each change is a factorization.
   Impl& s = *impl_;
-  if (status_.converged || !s.residual_form || !(params_.rho_soft > 0 && params_.rho_soft < 1)) return;
+  if (status_.converged || !(params_.rho_soft > 0 && params_.rho_soft < 1)) return;
   if (!s.rho_balanced) {
     if (s.rho_soft_failed || status_.cycles < params_.rho_balance_after) return;
     const double qf = s.force_residual / params_.residual_tolerance;
     const double qs = stretch_residual_ / params_.stretch_residual_tolerance;
     if (!(qf > 1.0 && qf > params_.rho_balance * qs)) return;
     s.rho_balanced = true;
+    s.stress_lagged = true;
+    if (!s.residual_form) return;  // a small mesh: only noted, for the finer mesh a remesh may bring
     s.rho_soft_residual = s.force_residual;
     s.rho_soft_stretch = stretch_residual_;
     s.rho_factor = params_.rho_soft;

@@ -67,8 +67,10 @@ struct AdmmParams {
   // Residual balancing: once per equilibrium, from the rho_balance_after-th iteration, when the force
   // imbalance (in units of residual_tolerance) exceeds rho_balance times the stretch residual (in units
   // of stretch_residual_tolerance), rho is scaled by rho_soft (one numeric refactorization), and stays so
-  // for the later equilibria of the same triangles; back to rho_scale until the next cold start if the
-  // stretch or the imbalance then doubles. Only on the supernodal path (supernodal_from). rho_soft 1
+  // for the later equilibria of the same cloth (a remesh too); back to rho_scale until the next cold
+  // start if the stretch or the imbalance then doubles. Only on the supernodal path (supernodal_from);
+  // a smaller mesh that meets the rule keeps rho, but a warm reset onto a finer mesh of the same cloth
+  // starts softened (create's fine level after its coarse one), saving a factorization. rho_soft 1
   // turns it off.
   double rho_balance = 3.0;
   double rho_soft = 0.625;
@@ -89,6 +91,9 @@ class AdmmSolver final : public Solver {
   // whether a softened penalty swung and was taken back since the last cold start.
   double rho_factor() const;
   bool rho_swung() const;
+  // Whether the last equilibrium met the balancing rule (on a small mesh too, where rho stays): a warm
+  // reset onto other triangles (a remesh, the fine level after a coarse one) then starts softened.
+  bool stress_lagged() const;
   // Whether the substitutions read the rounded factor (false: off, not checked yet, or it fell short).
   bool uses_rounded_factor() const;
   // Wall time spent in each part of the iterations since the last reset (for profiling the kernels:

@@ -290,12 +290,31 @@ TEST_CASE("ADMM's residual balancing softens rho where the stress lags the stret
   CHECK(std::abs(ea.z - eb.z) < 0.005 * size);
   CHECK(std::cbrt(eb.volume) == doctest::Approx(std::cbrt(ea.volume)).epsilon(0.005));
 
+  // The same star solved first on a mesh too small to soften (create's coarse level): it meets the rule
+  // and keeps rho there; the finer mesh after it starts softened, without the second factorization, and
+  // reaches the same shape.
+  Model coarse = flat_star(0.4), fine = flat_star(0.12);
+  REQUIRE(coarse.mesh.num_vertices() < AdmmParams{}.supernodal_from);
+  AdmmSolver c;
+  c.reset(coarse.mesh);
+  REQUIRE(c.run(coarse.mesh, 100000).converged);
+  CHECK(c.stress_lagged());
+  CHECK(c.rho_factor() == 1.0);
+  c.reset(fine.mesh, true);
+  CHECK(c.rho_factor() == AdmmParams{}.rho_soft);
+  REQUIRE(c.run(fine.mesh, 100000).converged);
+  const Extent ec = extent(fine.mesh);
+  CHECK(std::abs(ea.x - ec.x) < 0.005 * size);
+  CHECK(std::abs(ea.z - ec.z) < 0.005 * size);
+  CHECK(std::cbrt(ec.volume) == doctest::Approx(std::cbrt(ea.volume)).epsilon(0.005));
+
   // A taut pillow's residuals stay balanced: its rho is left alone.
   Model disc = test::pillow(10.0, 0.23);
-  AdmmSolver c;
-  c.reset(disc.mesh);
-  REQUIRE(c.run(disc.mesh, 100000).converged);
-  CHECK(c.rho_factor() == 1.0);
+  AdmmSolver d;
+  d.reset(disc.mesh);
+  REQUIRE(d.run(disc.mesh, 100000).converged);
+  CHECK(d.rho_factor() == 1.0);
+  CHECK_FALSE(d.stress_lagged());
 }
 
 TEST_CASE("ADMM takes back a softened rho that swings, and still reaches the stuffed shape") {
