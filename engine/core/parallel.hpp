@@ -12,9 +12,12 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
 #include <oneapi/tbb/partitioner.h>
+#include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 
 #if defined(__SANITIZE_THREAD__)
 #include <sanitizer/tsan_interface.h>
@@ -141,6 +144,42 @@ T deterministic_reduce(int32_t begin, int32_t end, int32_t grain, T identity, co
 #else
   return tbb::parallel_deterministic_reduce(Range(begin, end, grain), identity, body, combine, tbb::simple_partitioner());
 #endif
+}
+
+// Runs background() on one thread while the caller runs foreground() on the others (on one core,
+// background() runs after it); returns when both are done, rethrowing what either threw (foreground's
+// first). For serial work that can hide behind a parallel one: the parallel one's loops then leave a core
+// to it instead of competing for both.
+template <class Background, class Foreground>
+void beside(const Background& background, const Foreground& foreground) {
+  std::exception_ptr back_error, fore_error;
+  auto back = [&] {
+    try {
+      background();
+    } catch (...) {
+      back_error = std::current_exception();
+    }
+  };
+  auto fore = [&] {
+    try {
+      foreground();
+    } catch (...) {
+      fore_error = std::current_exception();
+    }
+  };
+#ifdef PLUSHIE_TSAN
+  std::thread other(back);
+  fore();
+  other.join();
+#else
+  tbb::task_group group;
+  group.run(back);
+  tbb::task_arena rest(std::max(1, tbb::this_task_arena::max_concurrency() - 1));
+  rest.execute(fore);
+  group.wait();
+#endif
+  if (fore_error) std::rethrow_exception(fore_error);
+  if (back_error) std::rethrow_exception(back_error);
 }
 
 }  // namespace plushie::par

@@ -9,7 +9,9 @@
 // user drew, then calls model.update_rest_lengths(); a step whose triangles cannot follow the move may
 // instead mesh the patches afresh (new topology, positions carried over) and call model.compile(): the
 // solver's next reset sees the new topology and factors it. Operations that need no fitting (seam
-// insertion, say) return done from their first fit.
+// insertion, say) return done from their first fit. A fit may also leave the model as it is and ask the
+// engine to settle the equilibrium further (FitStatus::settle) while while_settling() prepares the next
+// step on another core from the pattern alone; fit is then called again.
 //
 // Plugins live in ops/<name>/ and register themselves in a generated list (ops/CMakeLists.txt); nothing
 // in engine/ names a plugin. docs/adding-an-operation.md walks through ops/create.
@@ -38,6 +40,9 @@ struct FitStatus {
   double error_mean = 0.0;  // fit error to the op's input, cm
   double error_max = 0.0;
   std::string note;         // why it gave up, or what the user should know
+  // The model is unchanged: the engine carries this equilibrium on (Solver::settle) while the operation's
+  // while_settling() runs beside it, then calls fit again.
+  bool settle = false;
 };
 
 class Operation {
@@ -47,6 +52,9 @@ class Operation {
   // Throws InputError when the input does not fit the model (e.g. a cut stroke that misses it).
   virtual void construct(Model& model) = 0;
   virtual FitStatus fit(Model& model) = 0;
+  // After a fit that asked to settle: runs on another core while the solver moves the model's 3D positions,
+  // so it may read the pattern only. Create meshes its fine level here (docs/operations/create.md).
+  virtual void while_settling(const Pattern& /*pattern*/) {}
 };
 
 // Builds an operation from its input; throws InputError naming the bad field.

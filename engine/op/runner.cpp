@@ -7,6 +7,7 @@
 #include <exception>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
@@ -78,6 +79,11 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     return s;
   });
 
+  // An ADMM iteration is a sparse solve, about ten paper cycles' worth: shorter chunks keep the observer's
+  // shapes and the cancel checks as frequent.
+  auto solver_chunk = [&]() -> int64_t {
+    return options.solver == SolverKind::Admm ? std::max(1, options.chunk_cycles / 10) : options.chunk_cycles;
+  };
   int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
   auto last_log = t0;
   SimNode simulate(g, flow::serial, [&](Step s, SimNode::output_ports_type& out) {
@@ -86,10 +92,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     if (failure) return;
     try {
       if (cancelled()) throw Cancelled();
-      // An ADMM iteration is a sparse solve, about ten paper cycles' worth: shorter chunks keep the
-      // observer's shapes and the cancel checks as frequent.
-      const int64_t chunk = options.solver == SolverKind::Admm ? std::max(1, options.chunk_cycles / 10) : options.chunk_cycles;
-      const SimStatus st = solver.run(work.mesh, chunk);
+      const SimStatus st = solver.run(work.mesh, solver_chunk());
       progress.cycles = cycles_before_reset + st.cycles;
       // Long equilibria (large meshes) report every few seconds so a user is not left in silence.
       if (options.log && std::chrono::steady_clock::now() - last_log > std::chrono::seconds(5)) {
@@ -125,6 +128,24 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
       if (last.done) {
         finished = true;
+        return;
+      }
+      if (last.settle) {
+        // The pattern stays: the solver carries this equilibrium on while the operation prepares its
+        // next step from the pattern on another core (create meshes its fine level); then fit again.
+        par::beside([&] { op.while_settling(std::as_const(work).pattern); },
+                    [&] {
+                      solver.settle();
+                      const int64_t chunk = solver_chunk();
+                      for (SimStatus st = solver.status(); !st.converged && !st.exhausted;) {
+                        if (cancelled()) throw Cancelled();
+                        st = solver.run(work.mesh, chunk);
+                        progress.cycles = cycles_before_reset + st.cycles;
+                        if (options.on_shape) options.on_shape(work, progress);
+                      }
+                    });
+        Baton::pass();
+        std::get<0>(out).try_put(s + 1);
         return;
       }
       cycles_before_reset += solver.status().cycles;

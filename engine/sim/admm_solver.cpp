@@ -684,6 +684,15 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   phase_times_ = {};
   status_.residual = s.force_residual;
   stretch_residual_ = 0.0;
+  tolerance_factor_ = 1.0;
+  settle_until_ = -1;
+}
+
+void AdmmSolver::settle() {
+  tolerance_factor_ = params_.settle_tolerance;
+  settle_until_ = status_.cycles + params_.settle_iterations;
+  status_.converged = false;
+  status_.exhausted = false;
 }
 
 void AdmmSolver::balance_rho(SimMesh& mesh) {
@@ -755,10 +764,14 @@ SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
     s.force_residual = fr;
     status_.residual = s.force_residual;
     if (!std::isfinite(s.force_residual)) throw NumericalError("the ADMM solver produced non-finite positions");
-    status_.converged =
-        s.force_residual < params_.residual_tolerance && stretch_residual_ < params_.stretch_residual_tolerance;
+    const bool within = s.force_residual < params_.residual_tolerance && stretch_residual_ < params_.stretch_residual_tolerance;
+    // Settling stops at its tighter rule or its bound, but never outside the plain rule.
+    const bool settled = settle_until_ < 0 || status_.cycles >= settle_until_ ||
+                         (s.force_residual < tolerance_factor_ * params_.residual_tolerance &&
+                          stretch_residual_ < tolerance_factor_ * params_.stretch_residual_tolerance);
+    status_.converged = within && settled;
     status_.exhausted = !status_.converged && status_.exhausted;
-    balance_rho(mesh);
+    if (settle_until_ < 0) balance_rho(mesh);  // the verdict is the equilibrium's, not the settling's
   }
   for (int32_t v = 0; v < s.nv; ++v) {
     mesh.x[v] = static_cast<float>(s.x[3 * v]);

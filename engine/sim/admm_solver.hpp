@@ -75,6 +75,12 @@ struct AdmmParams {
   double rho_balance = 3.0;
   double rho_soft = 0.625;
   int64_t rho_balance_after = 32;
+  // settle(): the equilibrium carried on to settle_tolerance times both tolerances, or settle_iterations
+  // more iterations. Create settles its coarse level so (while it meshes the fine one): the fine level
+  // then starts nearer its own equilibrium (the 200k fish 216 fine iterations instead of 252, the star
+  // 284 instead of 308; a tighter rule gains nothing more).
+  double settle_tolerance = 0.2;
+  int64_t settle_iterations = 600;
   int64_t max_iterations = 20000;             // guard
 };
 
@@ -86,6 +92,7 @@ class AdmmSolver final : public Solver {
   void reset(SimMesh& mesh, bool warm = false) override;
   SimStatus run(SimMesh& mesh, int64_t budget) override;
   const SimStatus& status() const override { return status_; }
+  void settle() override;
   double stretch_residual() const { return stretch_residual_; }
   // The penalty now, relative to AdmmParams::rho_scale (rho_soft once residual balancing softened it), and
   // whether a softened penalty swung and was taken back since the last cold start.
@@ -112,6 +119,8 @@ class AdmmSolver final : public Solver {
   AdmmParams params_;
   SimStatus status_;
   double stretch_residual_ = 0.0;
+  double tolerance_factor_ = 1.0;  // the stopping rule's tolerances scaled (settle(), until the next reset)
+  int64_t settle_until_ = -1;      // settle(): the iteration count at which it stops anyway
   PhaseTimes phase_times_;
   std::unique_ptr<Impl> impl_;
 };

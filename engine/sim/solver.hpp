@@ -30,6 +30,10 @@ class Solver {
   // Runs at most `budget` steps; stops early on convergence. Throws NumericalError on NaN.
   virtual SimStatus run(SimMesh& mesh, int64_t budget) = 0;
   virtual const SimStatus& status() const = 0;
+  // Carries the equilibrium just reached on to tighter tolerances, for a bounded number of steps (the same
+  // rest lengths; run() then stops at the tighter rule or the bound), until the next reset. A solver
+  // without it stays where it is (run() returns at once).
+  virtual void settle() {}
 };
 
 }  // namespace plushie

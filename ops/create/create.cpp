@@ -383,11 +383,10 @@ void CreateOperation::damp_oscillations(const Polyline2& rim2d, std::vector<doub
   for (size_t k = 0; k < nr; ++k) step[k] *= gain[k];
 }
 
-FitStatus CreateOperation::refine(Model& model, FitStatus st) {
+Polyline2 CreateOperation::fine_outline(const Pattern& pattern) const {
   // The coarse outline's corners would show as kinks on the fine mesh: low-pass it at the coarse spacing
   // (Gaussian, sigma about half of it) over points at the fine spacing.
-  const Patch& front = model.pattern.patch(front_id_);
-  const std::vector<Eigen::Vector2d> uv = front.all_uv();
+  const std::vector<Eigen::Vector2d> uv = pattern.patch(front_id_).all_uv();
   Polyline2 outline;
   for (int32_t v : rim_) outline.push_back(uv[v]);
   const double ratio = pattern_edge_ / fine_pattern_edge_;
@@ -395,9 +394,28 @@ FitStatus CreateOperation::refine(Model& model, FitStatus st) {
   const int passes = std::clamp(static_cast<int>(std::lround(0.5 * ratio * ratio)), 1, 400);
   for (int pass = 0; pass < passes; ++pass) dense = smooth_closed(dense, 1.0);
   if (!is_simple_polygon(dense)) dense = outline;
+  return dense;
+}
+
+void CreateOperation::while_settling(const Pattern& pattern) {
+  // The coarse level is over: mesh the fine level while the solver settles the coarse shape it starts from.
+  if (!settled_ || prepared_) return;
+  prepared_ = Prepared{fine_outline(pattern), {}};
+  prepared_->mesh = mesh_outline(prepared_->outline, fine_pattern_edge_);
+}
+
+FitStatus CreateOperation::refine(Model& model, FitStatus st) {
+  const std::vector<Eigen::Vector2d> uv = model.pattern.patch(front_id_).all_uv();
+  if (!prepared_) {
+    prepared_ = Prepared{fine_outline(model.pattern), {}};
+    prepared_->mesh = mesh_outline(prepared_->outline, fine_pattern_edge_);
+  }
+  std::optional<FreshMesh> fresh = std::move(prepared_->mesh);
+  prepared_.reset();
+  settled_ = false;
   const double coarse_edge = pattern_edge_;
   pattern_edge_ = fine_pattern_edge_;
-  if (!remesh(model, dense, uv, true)) {
+  if (!fresh || !place(model, std::move(*fresh), uv, true)) {
     // The model stays at the coarse resolution, not the design's: never a converged result.
     pattern_edge_ = coarse_edge;
     FitStatus failed = finish(st, "the fitted outline could not be meshed at the design's edge length");
@@ -416,28 +434,39 @@ FitStatus CreateOperation::refine(Model& model, FitStatus st) {
   return st;
 }
 
-bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
-                             const std::vector<Eigen::Vector2d>& moved_uv, bool from_coarser) {
+std::optional<CreateOperation::FreshMesh> CreateOperation::mesh_outline(const std::vector<Eigen::Vector2d>& moved_outline,
+                                                                       double edge) const {
   // Moves along converging normals overshoot at concave parts and tips: the moved outline may cross
   // itself or pinch. Take the region it winds around, without the parts too narrow to sew at this
   // resolution, and space its points as the mesher wants them.
+  try {
+    Polyline2 outline = repair_outline(moved_outline, 0.5 * edge);
+    if (outline.size() < 3) return std::nullopt;
+    outline = resample_closed(outline, edge, 12);
+    if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * edge, 0.25 * edge).first < 0.25 * edge)
+      return std::nullopt;
+    const size_t budget = mesher_budget(signed_area(outline), edge, outline.size());
+    FreshMesh fresh;
+    fresh.pm = mesh_polygon(outline, edge, budget);
+    fresh.sides = make_sides(fresh.pm);
+    return fresh;
+  } catch (const std::exception&) {
+    return std::nullopt;  // Clipper, the mesher (its budget, CGAL's own checks) or a region in two parts
+  }
+}
+
+bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
+                             const std::vector<Eigen::Vector2d>& moved_uv) {
+  std::optional<FreshMesh> fresh = mesh_outline(moved_outline, pattern_edge_);
+  return fresh && place(model, std::move(*fresh), moved_uv, false);
+}
+
+bool CreateOperation::place(Model& model, FreshMesh fresh, const std::vector<Eigen::Vector2d>& moved_uv,
+                            bool from_coarser) {
   for (const auto& p : moved_uv)
     if (!p.allFinite()) return false;
-  PlanarMesh pm;
-  Sides sides;
-  try {
-    Polyline2 outline = repair_outline(moved_outline, 0.5 * pattern_edge_);
-    if (outline.size() < 3) return false;
-    outline = resample_closed(outline, pattern_edge_, 12);
-    if (!is_simple_polygon(outline) || narrowest_part(outline, 2.0 * pattern_edge_, 0.25 * pattern_edge_).first < 0.25 * pattern_edge_)
-      return false;
-    const size_t budget = mesher_budget(signed_area(outline), pattern_edge_, outline.size());
-    pm = mesh_polygon(outline, pattern_edge_, budget);
-    sides = make_sides(pm);
-  } catch (const std::exception&) {
-    return false;  // Clipper, the mesher (its budget, CGAL's own checks) or a region in two parts
-  }
-
+  PlanarMesh& pm = fresh.pm;
+  Sides& sides = fresh.sides;
   // Each new vertex starts where the old shape has its place in the old patch (as the step moved it):
   // the solver restarts next to its new equilibrium, as after a step that kept the triangles.
   const Patch& old_front = model.pattern.patch(front_id_);
@@ -640,7 +669,15 @@ FitStatus CreateOperation::fit_step(Model& model) {
 
   // The coarse level's end, whatever the reason, is where the fine level starts.
   const bool coarse = pattern_edge_ > fine_pattern_edge_ * (1.0 + 1e-9);
-  auto end = [&](const std::string& why) { return coarse ? refine(model, st) : finish(st, why); };
+  if (coarse && settled_) return refine(model, st);
+  // At the coarse level's end, the fine mesh is made while the coarse shape settles (the fine level then
+  // starts nearer its equilibrium): this step leaves the model as it is.
+  auto end = [&](const std::string& why) {
+    if (!coarse) return finish(st, why);
+    settled_ = true;
+    st.settle = true;
+    return st;
+  };
   if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_) return end("");
   if (st.error_mean < best_mean_ * 0.98) {
     best_mean_ = st.error_mean;

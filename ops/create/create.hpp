@@ -45,6 +45,7 @@ class CreateOperation final : public Operation {
   std::string_view name() const override { return "create"; }
   void construct(Model& model) override;
   FitStatus fit(Model& model) override;
+  void while_settling(const Pattern& pattern) override;
 
   const Polyline2& silhouette() const { return silhouette_; }
   int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh, the refinement included
@@ -65,14 +66,25 @@ class CreateOperation final : public Operation {
   // The width of the stroke's part whose tip is at `tip`, as the largest circle inside it within reach
   // of the tip (a broad part: about 2 x reach).
   double part_width(const Eigen::Vector2d& tip, double reach) const;
-  // Ends the coarse level: meshes the fitted outline at the design's edge length, and the fit goes on there.
+  // The fine level's outline: the fitted coarse outline at the fine spacing, low-passed.
+  Polyline2 fine_outline(const Pattern& pattern) const;
+  // Ends the coarse level: meshes the fitted outline at the design's edge length (or takes the mesh
+  // while_settling() made), and the fit goes on there.
   FitStatus refine(Model& model, FitStatus st);
+  // A fresh mesh of the patch and its two sides, before it is placed in the model.
+  struct FreshMesh {
+    PlanarMesh pm;
+    Sides sides;
+  };
+  // Meshes a moved outline afresh at that edge length; nothing when it cannot be meshed. Reads no model.
+  std::optional<FreshMesh> mesh_outline(const std::vector<Eigen::Vector2d>& outline, double edge) const;
   // A fit step that meshes the moved outline afresh at pattern_edge_ (the old triangles could not follow
-  // it, or refine() asks for finer ones: from_coarser); the new mesh starts from the old shape, read at
-  // each new vertex's place in the old patch as the step moved it (moved_uv: the old front vertices).
-  // False, with the model untouched, when the outline cannot be meshed.
-  bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv,
-              bool from_coarser = false);
+  // it). False, with the model untouched, when the outline cannot be meshed.
+  bool remesh(Model& model, const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& moved_uv);
+  // Puts a fresh mesh in the model in place of the old one; it starts from the old shape, read at each new
+  // vertex's place in the old patch as the step moved it (moved_uv: the old front vertices). from_coarser:
+  // refine()'s finer mesh, whose start is smoothed.
+  bool place(Model& model, FreshMesh fresh, const std::vector<Eigen::Vector2d>& moved_uv, bool from_coarser);
   // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
   void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
   // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
@@ -89,6 +101,12 @@ class CreateOperation final : public Operation {
   CreateParams params_;
   double size_ = 0.0;     // the silhouette's bounding-box diagonal
   std::unique_ptr<PolygonDistance> target_;
+  bool settled_ = false;  // the coarse level's end asked to settle: the next fit refines
+  struct Prepared {
+    Polyline2 outline;
+    std::optional<FreshMesh> mesh;
+  };
+  std::optional<Prepared> prepared_;  // the fine level's mesh, made by while_settling()
   std::vector<int32_t> rim_;  // front patch outline (CCW), = back patch vertex ids, = 3D ids
   std::vector<double> rim_spacing_;  // arc-length fraction of each outline vertex when meshed
   std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order

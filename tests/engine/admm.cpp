@@ -156,6 +156,44 @@ TEST_CASE("ADMM's stopping rule does not stop on a shape that is still creeping"
   CHECK(m.mesh.volume() > 1.5 * half_volume);
 }
 
+TEST_CASE("ADMM's settle carries an equilibrium on to its tighter rule or its bound, never past the plain rule") {
+  const AdmmParams defaults;
+  Model m = test::pillow(5.0, 0.3);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  const SimStatus first = s.run(m.mesh, 100000);
+  REQUIRE(first.converged);
+  const double volume = m.mesh.volume();
+  s.settle();
+  CHECK_FALSE(s.status().converged);
+  const SimStatus settled = s.run(m.mesh, 100000);
+  CHECK(settled.converged);
+  CHECK(settled.cycles > first.cycles);
+  CHECK(settled.cycles <= first.cycles + defaults.settle_iterations);
+  if (settled.cycles < first.cycles + defaults.settle_iterations)
+    CHECK(settled.residual < defaults.settle_tolerance * defaults.residual_tolerance);
+  CHECK(settled.residual < first.residual);
+  CHECK(m.mesh.volume() == doctest::Approx(volume).epsilon(0.01));
+  // A bound of four iterations: one check, and it stops there.
+  AdmmParams short_settle;
+  short_settle.settle_iterations = 4;
+  Model n = test::pillow(5.0, 0.3);
+  AdmmSolver t(short_settle);
+  t.reset(n.mesh);
+  REQUIRE(t.run(n.mesh, 100000).converged);
+  const int64_t cycles = t.status().cycles;
+  t.settle();
+  const SimStatus bounded = t.run(n.mesh, 100000);
+  CHECK(bounded.converged);
+  CHECK(bounded.cycles == cycles + 4);
+  // The next equilibrium is judged by the plain rule again.
+  for (auto& r : n.mesh.rest) r *= 1.01f;
+  t.reset(n.mesh, true);
+  const SimStatus warm = t.run(n.mesh, 100000);
+  CHECK(warm.converged);
+  CHECK(warm.residual >= defaults.settle_tolerance * defaults.residual_tolerance);
+}
+
 TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equilibrium in a few iterations") {
   Model m = test::pillow(5.0, 0.3);
   AdmmSolver s;

@@ -65,7 +65,70 @@ class PoisonOperation final : public Operation {
   }
 };
 
+// An operation whose first fit asks the engine to settle, and whose work while settling reads the pattern
+// (or fails, when told to).
+class SettlingOperation final : public Operation {
+ public:
+  explicit SettlingOperation(bool fail) : fail_(fail) {}
+  std::string_view name() const override { return "settling"; }
+  void construct(Model& m) override {
+    ops::CreateOperation inner(test::circle(3.0, 30), View{});
+    inner.construct(m);
+  }
+  FitStatus fit(Model& m) override {
+    ++fits;
+    FitStatus s;
+    if (fits == 1) {
+      s.settle = true;
+      uv_before = m.pattern.patches[0].all_uv();
+    } else {
+      s.done = s.converged = true;
+      uv_after = m.pattern.patches[0].all_uv();
+    }
+    return s;
+  }
+  void while_settling(const Pattern& pattern) override {
+    worked_after_fit = fits;
+    triangles_seen = pattern.patches[0].num_triangles();
+    if (fail_) throw InputError("while settling: on purpose");
+  }
+  int fits = 0, worked_after_fit = 0, triangles_seen = 0;
+  std::vector<Eigen::Vector2d> uv_before, uv_after;
+
+ private:
+  bool fail_;
+};
+
 }  // namespace
+
+TEST_CASE("a fit that asks to settle gets its work done beside the solver, and then fits again") {
+  Model doc;
+  doc.edge_length = 0.5;
+  SettlingOperation op(false);
+  int64_t cycles_at_first_fit = -1, cycles_last = 0;
+  RunOptions opt;
+  opt.on_shape = [&](const Model&, const RunProgress& p) {
+    if (op.fits == 1 && cycles_at_first_fit < 0) cycles_at_first_fit = cycles_last;
+    cycles_last = p.cycles;
+  };
+  const OpReport rep = run_operation(doc, op, opt);
+  CHECK(rep.converged);
+  CHECK(op.fits == 2);
+  CHECK(op.worked_after_fit == 1);
+  CHECK(op.triangles_seen > 0);
+  CHECK(op.uv_after == op.uv_before);            // the pattern stayed
+  CHECK(rep.cycles > cycles_at_first_fit);       // the solver went on from the first fit's equilibrium
+}
+
+TEST_CASE("work while settling that fails leaves the document as it was") {
+  Model doc;
+  doc.edge_length = 0.5;
+  const std::string before = snapshot(doc);
+  SettlingOperation op(true);
+  CHECK_THROWS_WITH_AS(run_operation(doc, op, {}), doctest::Contains("on purpose"), InputError);
+  CHECK(op.worked_after_fit == 1);
+  CHECK(snapshot(doc) == before);
+}
 
 TEST_CASE("bad input to any registered operation leaves the document bit for bit") {
   const OperationRegistry reg = ops::default_registry();

@@ -1,6 +1,7 @@
 #include "ops/create/create.hpp"
 
 #include <doctest/doctest.h>
+#include <oneapi/tbb/global_control.h>
 
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
@@ -338,6 +339,57 @@ TEST_CASE("a fine design fits first on a coarse mesh and ends at its own edge le
   CHECK(sum / count < 0.6 / 0.763);
   CHECK(sum / count > 0.4 / 0.763);
   check_pattern_invariants(m);
+}
+
+namespace {
+// Create with its fit steps passed on but not its work while settling: refine() then meshes the fine
+// level itself, as it does under a runner that does not settle.
+class WithoutSettlingWork final : public Operation {
+ public:
+  explicit WithoutSettlingWork(CreateOperation& inner) : inner_(inner) {}
+  std::string_view name() const override { return inner_.name(); }
+  void construct(Model& m) override { inner_.construct(m); }
+  FitStatus fit(Model& m) override {
+    const FitStatus st = inner_.fit(m);
+    settles += st.settle;
+    return st;
+  }
+  int settles = 0;
+
+ private:
+  CreateOperation& inner_;
+};
+}  // namespace
+
+TEST_CASE("the fine level meshed while the coarse shape settles is the one refine() makes itself") {
+  CreateParams params;
+  params.coarse_vertices = 300;
+  CreateOperation beside(test::circle(10.0, 200), View{}, params);
+  Model a;
+  a.edge_length = 0.6;
+  const OpReport with = run_operation(a, beside, {});
+  CreateOperation alone(test::circle(10.0, 200), View{}, params);
+  WithoutSettlingWork plain(alone);
+  Model b;
+  b.edge_length = 0.6;
+  const OpReport without = run_operation(b, plain, {});
+  CHECK(plain.settles == 1);  // the coarse level's end, once
+  CHECK(with.converged);
+  CHECK(without.converged);
+  CHECK(with.cycles == without.cycles);
+  REQUIRE(a.mesh.num_vertices() == b.mesh.num_vertices());
+  CHECK(a.mesh.num_vertices() > 1500);
+  CHECK(a.mesh.x == b.mesh.x);
+  CHECK(a.mesh.z == b.mesh.z);
+  CHECK(a.pattern.patches[0].all_uv() == b.pattern.patches[0].all_uv());
+  // On one thread the fine level is meshed after the settling instead of beside it: the same bits.
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  CreateOperation serial(test::circle(10.0, 200), View{}, params);
+  Model c;
+  c.edge_length = 0.6;
+  CHECK(run_operation(c, serial, {}).cycles == with.cycles);
+  CHECK(c.mesh.x == a.mesh.x);
+  CHECK(c.mesh.y == a.mesh.y);
 }
 
 TEST_CASE("a fit step the old triangles cannot follow meshes the patch afresh and keeps the pattern sound") {
