@@ -371,20 +371,26 @@ struct AdmmSolver::Impl {
   bool stress_lagged = false;      // this equilibrium met the balancing rule (on a small mesh too)
   double rho_soft_residual = 0.0;  // the force residual when it was softened
   double rho_soft_stretch = 0.0;   // and the stretch residual (0: taken at the next check)
-  // Changes rho to new_rho: refactors K (same pattern) and rescales u so that the stress rho u stays.
-  void set_rho(const SimMesh& m, double new_rho) {
-    const double scale = rho / new_rho;
+  // The numeric factorization of K's values (the caller holds a CholmodGuard).
+  void factorize() {
+    chol.factorize(K);
+    if (chol.info() != Eigen::Success)
+      throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
+  }
+  void scale_multipliers(double scale) {
     par::parallel_for(0, nf, kFaceGrain, [&](const par::Range& r) {
       for (size_t k = 6 * static_cast<size_t>(r.begin()); k != 6 * static_cast<size_t>(r.end()); ++k) u[k] *= scale;
     });
+  }
+  // Changes rho to new_rho: refactors K (same pattern) and rescales u so that the stress rho u stays.
+  void set_rho(const SimMesh& m, double new_rho) {
+    scale_multipliers(rho / new_rho);
     rho = new_rho;
     fill_values(m);
     {
       const CholmodGuard guard;
-      chol.factorize(K);
+      factorize();
     }
-    if (chol.info() != Eigen::Success)
-      throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
     if (use_rounded) {
       substitution.round_values(chol.factor());
       check_rounded = true;
@@ -618,9 +624,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
         s.analyzed_inner = std::move(inner);
       }
     }
-    s.chol.factorize(K);
-    if (s.chol.info() != Eigen::Success)
-      throw NumericalError("the ADMM solver could not factor the cloth's Laplacian (degenerate rest triangles?)");
+    s.factorize();
     // The numeric factorization keeps the supernodal structure; read it once per analysis (the
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
@@ -648,10 +652,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     }
   });
   const bool keeps_multipliers = warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf);
-  if (keeps_multipliers && u_scale != 1.0)
-    par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
-      for (size_t k = 6 * static_cast<size_t>(r.begin()); k != 6 * static_cast<size_t>(r.end()); ++k) s.u[k] *= u_scale;
-    });
+  if (keeps_multipliers && u_scale != 1.0) s.scale_multipliers(u_scale);
   if (!keeps_multipliers) {
     // Cold start: z = F(x) projected; no stress yet, or the stress carried over a remesh.
     s.z.resize(6 * static_cast<size_t>(s.nf));

@@ -167,6 +167,15 @@ inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, 
   }
 }
 
+// Row j of a back solve: its three values, less the sums a over the rows after it, divided by L(j, j).
+template <class T>
+inline void solve_row(T diagonal, double a0, double a1, double a2, double* row) {
+  const double d = static_cast<double>(diagonal);
+  row[0] = (row[0] - a0) / d;
+  row[1] = (row[1] - a1) / d;
+  row[2] = (row[2] - a2) / d;
+}
+
 // The diagonal block's back solve: w's rows k1 .. k1 + ncols - 1, last to first, given the sums a over
 // the rows below.
 template <class T>
@@ -180,10 +189,7 @@ inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* c
       a1 += l * wk[3 * i + 1];
       a2 += l * wk[3 * i + 2];
     }
-    const double d = static_cast<double>(col[j]);
-    wk[3 * j] = (wk[3 * j] - a0) / d;
-    wk[3 * j + 1] = (wk[3 * j + 1] - a1) / d;
-    wk[3 * j + 2] = (wk[3 * j + 2] - a2) / d;
+    solve_row(col[j], a0, a1, a2, wk + 3 * j);
   }
 }
 
@@ -261,10 +267,7 @@ void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, double* const a
         a1 += l * wk[3 * i + 1];
         a2 += l * wk[3 * i + 2];
       }
-      const double d = static_cast<double>(col[j]);
-      wk[3 * j] = (wk[3 * j] - a0) / d;
-      wk[3 * j + 1] = (wk[3 * j + 1] - a1) / d;
-      wk[3 * j + 2] = (wk[3 * j + 2] - a2) / d;
+      solve_row(col[j], a0, a1, a2, wk + 3 * j);
     }
   }
 }
