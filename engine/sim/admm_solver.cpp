@@ -4,8 +4,8 @@
 //         ve_edge and the edges' rest lengths for the seams' bending stiffness (at reset)
 // Writes: per face its own slots of z, u (6 values each), rhs_out and force_out (9 each: each corner's
 //         share of the x-update's residual and of the force imbalance); per free vertex its own row of
-//         rhs3 and of x and, at reset, its own column of K's values and pattern; x/y/z of the mesh after
-//         run()
+//         rhs3 (or of the substitutions' buffer, in the factor's order) and of x and, at reset, its own
+//         column of K's values and pattern; x/y/z of the mesh after run()
 //
 // Why the result does not depend on the thread count: every face writes only its own slots and every
 // vertex gathers its faces' corner values in ascending CSR order; sums over faces go through
@@ -139,7 +139,24 @@ struct AdmmSolver::Impl {
   // instead of 55 per iteration at 200k vertices on 2 threads. CHOLMOD's solve only if its factor is not
   // in the form that reads.
   SupernodalSolve substitution;
-  Eigen::MatrixXd rhs3, sol3;  // free rows x 3 coordinates
+  Eigen::MatrixXd rhs3, sol3;  // free rows x 3 coordinates (the simplicial path)
+  // The supernodal path writes the right-hand side straight into the substitutions' buffer, in the
+  // factor's order, and adds the correction to x from there (no permuted copies: 1 ms of a 200k
+  // iteration): per free row its offset 3 k there, per factor row k the offset of its vertex in x.
+  std::vector<int32_t> factor_offset, x_offset;
+  std::vector<double> rhs_kept;  // the right-hand side kept for the rounded factor's check
+  void place_factor_rows() {
+    const int* perm = static_cast<const int*>(chol.factor()->Perm);
+    const int32_t n = static_cast<int32_t>(free_vertices.size());
+    factor_offset.resize(n);
+    x_offset.resize(n);
+    par::parallel_for(0, n, kVertexGrain, [&](const par::Range& r) {
+      for (int32_t k = r.begin(); k != r.end(); ++k) {
+        factor_offset[perm[k]] = 3 * k;
+        x_offset[k] = 3 * free_vertices[perm[k]];
+      }
+    });
+  }
   double rho = 1.0, mu = 0.0, pressure = 1.0, smax = 1.0, alpha = 1.0;
   double load2 = 0.0;  // sum over vertices of (p a_v)^2
   double force_residual = 0.0;
@@ -210,10 +227,11 @@ struct AdmmSolver::Impl {
   }
 
   // Gathers the corner values into rhs3 (free rows): the x-update's right-hand side b, or with
-  // residual_form its residual b - K x (less the seams' bending force Kb x, which is part of K; the pull
+  // residual_form (into the substitutions' buffer, in the factor's order) its residual b - K x (less the seams' bending force Kb x, which is part of K; the pull
   // rho mu M x is in both b and K x and cancels); with_force: also returns the RMS force imbalance / load
   // (else 0).
   double gather(const SimMesh& m, bool with_force) {
+    double* const rhs = residual_form ? substitution.rhs_in_factor_order() : nullptr;
     const double num = par::deterministic_reduce(
         0, nv, kVertexGrain, 0.0,
         [&](const par::Range& r, double acc) {
@@ -239,7 +257,8 @@ struct AdmmSolver::Impl {
                   g[d] -= kx;
                   fo[d] -= kx;
                 }
-              for (int d = 0; d < 3; ++d) rhs3(row[v], d) = g[d];
+              double* b = rhs + factor_offset[row[v]];
+              for (int d = 0; d < 3; ++d) b[d] = g[d];
             } else {
               if (with_force)
                 for (int32_t j = bend_offset[v]; j < bend_offset[v + 1]; ++j)
@@ -304,20 +323,21 @@ struct AdmmSolver::Impl {
   // Fills bend_offset, bend_vertex, bend_coef: the seams' bending stiffness Kb row by row (kb its scale).
   void seam_bending(const SimMesh& m, double kb);
 
-  // |r - K dx| / |r| for r = rhs3, dx = sol3: how far the rounded factor's correction falls short.
-  double correction_shortfall() const {
+  // |r - K dx| / |r| for r and dx in the factor's order: how far the rounded factor's correction falls short.
+  double correction_shortfall(const double* r, const double* dx) const {
     const int* outer = K.outerIndexPtr();
     const int* inner = K.innerIndexPtr();
     const double* val = K.valuePtr();
     const auto sums = par::deterministic_reduce(
         0, static_cast<int32_t>(K.cols()), kVertexGrain, std::pair<double, double>{0.0, 0.0},
-        [&](const par::Range& r, std::pair<double, double> acc) {
-          for (int32_t i = r.begin(); i != r.end(); ++i)
+        [&](const par::Range& rg, std::pair<double, double> acc) {
+          for (int32_t i = rg.begin(); i != rg.end(); ++i)
             for (int d = 0; d < 3; ++d) {
-              double a = rhs3(i, d);
-              for (int p = outer[i]; p < outer[i + 1]; ++p) a -= val[p] * sol3(inner[p], d);
+              const double ri = r[factor_offset[i] + d];
+              double a = ri;
+              for (int p = outer[i]; p < outer[i + 1]; ++p) a -= val[p] * dx[factor_offset[inner[p]] + d];
               acc.first += a * a;
-              acc.second += rhs3(i, d) * rhs3(i, d);
+              acc.second += ri * ri;
             }
           return acc;
         },
@@ -330,36 +350,40 @@ struct AdmmSolver::Impl {
   bool check_rounded = false;   // the next solve checks that the rounded factor contracts the correction
   double shortfall_limit = 0.1;
 
-  // x += K^-1 r with residual_form (r = rhs3, the residual of the x-update's system at the current x),
-  // else x = K^-1 b.
+  // x += K^-1 r with residual_form (r, the residual of the x-update's system at the current x, in the
+  // substitutions' buffer), else x = K^-1 b (b = rhs3).
   void solve() {
     if (free_vertices.empty()) return;  // everything pinned
-    // One call with the three coordinates as columns: the supernodal solve then works on dense blocks.
-    sol3.resize(rhs3.rows(), 3);
-    if (residual_form && use_rounded) {
-      substitution.solve_rounded(chol.factor(), rhs3.data(), sol3.data());
-      if (check_rounded) {
+    if (residual_form) {
+      double* w = substitution.rhs_in_factor_order();
+      const size_t n3 = 3 * free_vertices.size();
+      const bool check = use_rounded && check_rounded;
+      if (check) rhs_kept.assign(w, w + n3);
+      substitution.solve_in_place(chol.factor(), use_rounded);
+      if (check) {
         check_rounded = false;
         // A contraction of 0.1 per iteration or better costs no extra iterations (measured: 3e-5 on the
         // pillows from 2k to 200k vertices); worse, the doubles take over until the next factorization.
-        if (correction_shortfall() > shortfall_limit) {
+        if (correction_shortfall(rhs_kept.data(), w) > shortfall_limit) {
           use_rounded = false;
-          substitution.solve(chol.factor(), rhs3.data(), sol3.data());
+          std::copy(rhs_kept.begin(), rhs_kept.end(), w);
+          substitution.solve_in_place(chol.factor(), false);
         }
       }
-    } else if (residual_form) {
-      substitution.solve(chol.factor(), rhs3.data(), sol3.data());
-    } else {
+      par::parallel_for(0, static_cast<int32_t>(free_vertices.size()), kVertexGrain, [&](const par::Range& r) {
+        for (int32_t k = r.begin(); k != r.end(); ++k)
+          for (int d = 0; d < 3; ++d) x[x_offset[k] + d] += w[3 * static_cast<size_t>(k) + d];
+      });
+      return;
+    }
+    // One call with the three coordinates as columns.
+    {
       const CholmodGuard guard;
       sol3 = chol.solve(rhs3);
     }
-    const bool add = residual_form;
     par::parallel_for(0, static_cast<int32_t>(free_vertices.size()), kVertexGrain, [&](const par::Range& r) {
       for (int32_t i = r.begin(); i != r.end(); ++i)
-        for (int d = 0; d < 3; ++d) {
-          double& xi = x[3 * static_cast<size_t>(free_vertices[i]) + d];
-          xi = add ? xi + sol3(i, d) : sol3(i, d);
-        }
+        for (int d = 0; d < 3; ++d) x[3 * static_cast<size_t>(free_vertices[i]) + d] = sol3(i, d);
     });
   }
 
@@ -630,6 +654,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
     s.use_rounded = s.check_rounded = params_.rounded_factor && s.substitution.ready();
     s.residual_form = s.substitution.ready();
+    if (s.residual_form) s.place_factor_rows();
     s.shortfall_limit = params_.rounded_shortfall_limit;
     if (s.use_rounded) s.substitution.round_values(s.chol.factor());
   }

@@ -1,7 +1,8 @@
 // Three-column forward and back substitution over a CHOLMOD supernodal factor (supernodal_solve.hpp).
 //
 // Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_, and reversed_,
-//         the same values with the supernodes in reverse order, for the back substitution), b (n x 3)
+//         the same values with the supernodes in reverse order, for the back substitution), b (n x 3), or
+//         w_ as the caller filled it (rhs_in_factor_order())
 // Writes: w_ (the permuted right-hand side, solved in place), per subtree its own slice of buffer_, x
 //
 // The supernodes are numbered in postorder, so a subtree of the elimination tree is a contiguous range
@@ -467,8 +468,46 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
 }
 
 void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x) {
-  const View<double> v(L, static_cast<const double*>(L->x));
-  substitute(v, v, L, b, x);
+  permute_in(L, b);
+  solve_in_place(L, false);
+  permute_out(L, x);
+}
+
+void SupernodalSolve::solve_rounded(const cholmod_factor* L, const double* b, double* x) {
+  permute_in(L, b);
+  solve_in_place(L, true);
+  permute_out(L, x);
+}
+
+void SupernodalSolve::permute_in(const cholmod_factor* L, const double* b) {
+  const int* perm = static_cast<const int*>(L->Perm);
+  const size_t n = static_cast<size_t>(n_);
+  double* w = w_.data();
+  par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
+    for (int32_t k = r.begin(); k != r.end(); ++k)
+      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(k) + d] = b[perm[k] + d * n];
+  });
+}
+
+void SupernodalSolve::permute_out(const cholmod_factor* L, double* x) const {
+  const int* perm = static_cast<const int*>(L->Perm);
+  const size_t n = static_cast<size_t>(n_);
+  const double* w = w_.data();
+  par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
+    for (int32_t k = r.begin(); k != r.end(); ++k)
+      for (int d = 0; d < 3; ++d) x[perm[k] + d * n] = w[3 * static_cast<size_t>(k) + d];
+  });
+}
+
+void SupernodalSolve::solve_in_place(const cholmod_factor* L, bool rounded) {
+  if (!rounded) {
+    const View<double> v(L, static_cast<const double*>(L->x));
+    substitute(v, v);
+    return;
+  }
+  View<float> back(L, reversed_.data());
+  back.px = reversed_px_.data();
+  substitute(View<float>(L, rounded_.data()), back);
 }
 
 void SupernodalSolve::round_values(const cholmod_factor* L) {
@@ -493,21 +532,9 @@ void SupernodalSolve::round_values(const cholmod_factor* L) {
   });
 }
 
-void SupernodalSolve::solve_rounded(const cholmod_factor* L, const double* b, double* x) {
-  View<float> back(L, reversed_.data());
-  back.px = reversed_px_.data();
-  substitute(View<float>(L, rounded_.data()), back, L, b, x);
-}
-
 template <class V>
-void SupernodalSolve::substitute(const V& v, const V& vb, const cholmod_factor* L, const double* b, double* x) {
-  const int* perm = static_cast<const int*>(L->Perm);
-  const size_t n = static_cast<size_t>(n_);
+void SupernodalSolve::substitute(const V& v, const V& vb) {
   double* w = w_.data();
-  par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
-    for (int32_t k = r.begin(); k != r.end(); ++k)
-      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(k) + d] = b[perm[k] + d * n];
-  });
   const int32_t tasks = static_cast<int32_t>(task_first_.size());
   const size_t slice = 3 * static_cast<size_t>(top_columns_);
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
@@ -541,10 +568,6 @@ void SupernodalSolve::substitute(const V& v, const V& vb, const cholmod_factor* 
     Rows3 task_scratch(max_rows_);
     for (int32_t t = r.begin(); t != r.end(); ++t)
       for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(vb, k, w, task_scratch);
-  });
-  par::parallel_for(0, n_, 16384, [&](const par::Range& r) {
-    for (int32_t k = r.begin(); k != r.end(); ++k)
-      for (int d = 0; d < 3; ++d) x[perm[k] + d * n] = w[3 * static_cast<size_t>(k) + d];
   });
 }
 

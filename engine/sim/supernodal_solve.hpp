@@ -30,6 +30,11 @@ class SupernodalSolve {
   // of its last iterate, which makes the error vanish at the fixed point).
   void round_values(const cholmod_factor_struct* factor);
   void solve_rounded(const cholmod_factor_struct* factor, const double* b, double* x);
+  // The same without the two permuted copies: the caller writes the right-hand side straight into this
+  // buffer in the factor's order (row k of the three columns at 3k, 3k + 1, 3k + 2; k = Perm^-1 of its
+  // row), solve_in_place() solves it there, and the caller reads the solution from it the same way.
+  double* rhs_in_factor_order() { return w_.data(); }
+  void solve_in_place(const cholmod_factor_struct* factor, bool rounded);
   std::size_t factor_entries() const { return rounded_.size(); }
 
   int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }
@@ -50,13 +55,14 @@ class SupernodalSolve {
   double top_fraction_ = 0.0;
   std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
   int32_t max_rows_ = 0;                         // the most rows of one supernode
-  std::vector<double> buffer_;
+  std::vector<double> buffer_;                   // per subtree: its updates of the top columns (top_columns_ x 3)
   HugeVector<float> rounded_;                    // the factor's values as float (round_values)
   HugeVector<float> reversed_;                   // the same, the supernodes in reverse order (back substitution)
   std::vector<int> reversed_px_;                 // per supernode: its first value in reversed_
+  void permute_in(const cholmod_factor_struct* factor, const double* b);
+  void permute_out(const cholmod_factor_struct* factor, double* x) const;
   template <class View>
-  void substitute(const View& forward, const View& backward, const cholmod_factor_struct* factor, const double* b,
-                  double* x);                   // per subtree: its updates of the top columns (top_columns_ x 3)
+  void substitute(const View& forward, const View& backward);  // w_ in place
 };
 
 }  // namespace plushie
