@@ -8,7 +8,15 @@
 
 namespace plushie {
 
-Patch::Patch() { mesh_.add_property(vertex3d_, "plushie:vertex3d"); }
+Patch::Patch() : mesh_(std::make_unique<PatchMesh>()) { mesh_->add_property(vertex3d_, "plushie:vertex3d"); }
+
+Patch::Patch(const Patch& o)
+    : id(o.id), name(o.name), part(o.part), mesh_(std::make_unique<PatchMesh>(*o.mesh_)), vertex3d_(o.vertex3d_) {}
+
+Patch& Patch::operator=(const Patch& o) {
+  if (this != &o) *this = Patch(o);
+  return *this;
+}
 
 Patch Patch::from_triangles(int32_t id, std::string name, const std::vector<Eigen::Vector2d>& uv,
                             const std::vector<std::array<int32_t, 3>>& triangles,
@@ -18,31 +26,31 @@ Patch Patch::from_triangles(int32_t id, std::string name, const std::vector<Eige
   p.id = id;
   p.name = std::move(name);
   // Reserved up front: a 200k patch otherwise grows its arrays a dozen times.
-  p.mesh_.reserve(uv.size(), uv.size() + triangles.size() + 1, triangles.size());
+  p.mesh_->reserve(uv.size(), uv.size() + triangles.size() + 1, triangles.size());
   std::vector<PatchMesh::VertexHandle> vh;
   vh.reserve(uv.size());
   for (size_t i = 0; i < uv.size(); ++i) {
-    vh.push_back(p.mesh_.add_vertex(PatchMesh::Point(uv[i].x(), uv[i].y(), 0.0)));
-    p.mesh_.property(p.vertex3d_, vh.back()) = vertex3d[i];
+    vh.push_back(p.mesh_->add_vertex(PatchMesh::Point(uv[i].x(), uv[i].y(), 0.0)));
+    p.mesh_->property(p.vertex3d_, vh.back()) = vertex3d[i];
   }
   for (const auto& t : triangles) {
-    auto fh = p.mesh_.add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
+    auto fh = p.mesh_->add_face(vh[t[0]], vh[t[1]], vh[t[2]]);
     if (!fh.is_valid()) throw std::logic_error("Patch: triangle is not manifold");
   }
   return p;
 }
 
 Eigen::Vector2d Patch::uv(int32_t i) const {
-  const auto& q = mesh_.point(PatchMesh::VertexHandle(i));
+  const auto& q = mesh_->point(PatchMesh::VertexHandle(i));
   return {q[0], q[1]};
 }
 
 void Patch::set_uv(int32_t i, const Eigen::Vector2d& p) {
-  mesh_.set_point(PatchMesh::VertexHandle(i), PatchMesh::Point(p.x(), p.y(), 0.0));
+  mesh_->set_point(PatchMesh::VertexHandle(i), PatchMesh::Point(p.x(), p.y(), 0.0));
 }
 
-int32_t Patch::vertex3d(int32_t i) const { return mesh_.property(vertex3d_, PatchMesh::VertexHandle(i)); }
-void Patch::set_vertex3d(int32_t i, int32_t v3) { mesh_.property(vertex3d_, PatchMesh::VertexHandle(i)) = v3; }
+int32_t Patch::vertex3d(int32_t i) const { return mesh_->property(vertex3d_, PatchMesh::VertexHandle(i)); }
+void Patch::set_vertex3d(int32_t i, int32_t v3) { mesh_->property(vertex3d_, PatchMesh::VertexHandle(i)) = v3; }
 
 std::vector<Eigen::Vector2d> Patch::all_uv() const {
   std::vector<Eigen::Vector2d> out(num_vertices());
@@ -56,11 +64,11 @@ void Patch::set_all_uv(const std::vector<Eigen::Vector2d>& uv) {
 
 std::vector<std::array<int32_t, 3>> Patch::triangles() const {
   std::vector<std::array<int32_t, 3>> out;
-  out.reserve(mesh_.n_faces());
-  for (auto fh : mesh_.faces()) {
+  out.reserve(mesh_->n_faces());
+  for (auto fh : mesh_->faces()) {
     std::array<int32_t, 3> t{};
     int k = 0;
-    for (auto vh : mesh_.fv_range(fh)) t[k++] = vh.idx();
+    for (auto vh : mesh_->fv_range(fh)) t[k++] = vh.idx();
     out.push_back(t);
   }
   return out;
@@ -68,18 +76,18 @@ std::vector<std::array<int32_t, 3>> Patch::triangles() const {
 
 std::vector<std::vector<int32_t>> Patch::boundary_loops() const {
   std::vector<std::vector<int32_t>> loops;
-  std::vector<uint8_t> seen(mesh_.n_halfedges(), 0);
-  for (auto heh : mesh_.halfedges()) {
-    if (!mesh_.is_boundary(heh) || seen[heh.idx()]) continue;
+  std::vector<uint8_t> seen(mesh_->n_halfedges(), 0);
+  for (auto heh : mesh_->halfedges()) {
+    if (!mesh_->is_boundary(heh) || seen[heh.idx()]) continue;
     // A boundary halfedge has no face; with CCW faces, boundary halfedges run clockwise around the
     // outer loop, so the loop is collected and then reversed.
     std::vector<int32_t> loop;
     auto h = heh;
     do {
       seen[h.idx()] = 1;
-      loop.push_back(mesh_.from_vertex_handle(h).idx());
-      h = mesh_.next_halfedge_handle(h);
-    } while (h != heh && loop.size() <= mesh_.n_halfedges());
+      loop.push_back(mesh_->from_vertex_handle(h).idx());
+      h = mesh_->next_halfedge_handle(h);
+    } while (h != heh && loop.size() <= mesh_->n_halfedges());
     std::reverse(loop.begin(), loop.end());
     loops.push_back(std::move(loop));
   }
@@ -101,8 +109,8 @@ std::vector<std::vector<int32_t>> Patch::boundary_loops() const {
 
 std::vector<uint8_t> Patch::boundary_flags() const {
   std::vector<uint8_t> flags(num_vertices(), 0);
-  for (auto vh : mesh_.vertices())
-    if (mesh_.is_boundary(vh)) flags[vh.idx()] = 1;
+  for (auto vh : mesh_->vertices())
+    if (mesh_->is_boundary(vh)) flags[vh.idx()] = 1;
   return flags;
 }
 

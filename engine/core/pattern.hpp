@@ -12,6 +12,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,13 +30,21 @@ class Patch {
   std::string part = "body";
 
   Patch();
+  // Copies are deep; moves hand the mesh over (OpenMesh's kernel has no move of its own, so a Patch that
+  // held it by value copied 100k-vertex meshes wherever it was moved). A moved-from Patch may only be
+  // assigned to or destroyed.
+  Patch(const Patch& other);
+  Patch(Patch&&) noexcept = default;
+  Patch& operator=(const Patch& other);
+  Patch& operator=(Patch&&) noexcept = default;
+  ~Patch() = default;
   // Builds a patch from flat arrays: uv #N, triangles #T (CCW), vertex3d #N.
   static Patch from_triangles(int32_t id, std::string name, const std::vector<Eigen::Vector2d>& uv,
                               const std::vector<std::array<int32_t, 3>>& triangles,
                               const std::vector<int32_t>& vertex3d);
 
-  int32_t num_vertices() const { return static_cast<int32_t>(mesh_.n_vertices()); }
-  int32_t num_triangles() const { return static_cast<int32_t>(mesh_.n_faces()); }
+  int32_t num_vertices() const { return static_cast<int32_t>(mesh_->n_vertices()); }
+  int32_t num_triangles() const { return static_cast<int32_t>(mesh_->n_faces()); }
   Eigen::Vector2d uv(int32_t i) const;
   void set_uv(int32_t i, const Eigen::Vector2d& p);
   int32_t vertex3d(int32_t i) const;
@@ -53,11 +62,11 @@ class Patch {
   // triangle, a self-intersecting outline).
   std::string validity_problem() const;
 
-  const PatchMesh& mesh() const { return mesh_; }
-  PatchMesh& mesh() { return mesh_; }
+  const PatchMesh& mesh() const { return *mesh_; }
+  PatchMesh& mesh() { return *mesh_; }
 
  private:
-  PatchMesh mesh_;
+  std::unique_ptr<PatchMesh> mesh_;  // never null but in a moved-from Patch
   OpenMesh::VPropHandleT<int32_t> vertex3d_;
 };
 
