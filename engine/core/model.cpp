@@ -1,8 +1,11 @@
 #include "engine/core/model.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 #include <string>
+
+#include "engine/core/parallel.hpp"
 
 namespace plushie {
 
@@ -19,19 +22,24 @@ void Model::compile() {
 
   // Map every pattern edge to its 3D edge, once per topology, so rest-length updates are a flat pass.
   rest_sources_.clear();
-  auto find_edge = [&](int32_t a, int32_t b) {
-    const int32_t e = mesh.find_edge(a, b);
-    if (e < 0) throw std::logic_error("Model::compile: pattern edge missing from the 3D mesh");
-    return e;
-  };
+  std::atomic<bool> missing{false};
   for (int32_t pi = 0; pi < static_cast<int32_t>(pattern.patches.size()); ++pi) {
-    const auto& pm = pattern.patches[pi].mesh();
-    for (auto eh : pm.edges()) {
-      const int32_t a = pm.from_vertex_handle(pm.halfedge_handle(eh, 0)).idx();
-      const int32_t b = pm.to_vertex_handle(pm.halfedge_handle(eh, 0)).idx();
-      rest_sources_.push_back({pi, a, b, find_edge(pattern.patches[pi].vertex3d(a), pattern.patches[pi].vertex3d(b))});
-    }
+    const Patch& patch = pattern.patches[pi];
+    const auto& pm = patch.mesh();
+    const size_t base = rest_sources_.size();
+    const int32_t ne = static_cast<int32_t>(pm.n_edges());
+    rest_sources_.resize(base + static_cast<size_t>(ne));
+    par::parallel_for(0, ne, 8192, [&](const par::Range& r) {
+      for (int32_t i = r.begin(); i != r.end(); ++i) {
+        const auto h = pm.halfedge_handle(PatchMesh::EdgeHandle(i), 0);
+        const int32_t a = pm.from_vertex_handle(h).idx(), b = pm.to_vertex_handle(h).idx();
+        const int32_t e = mesh.find_edge(patch.vertex3d(a), patch.vertex3d(b));
+        if (e < 0) missing.store(true, std::memory_order_relaxed);
+        rest_sources_[base + i] = {pi, a, b, e};
+      }
+    });
   }
+  if (missing) throw std::logic_error("Model::compile: pattern edge missing from the 3D mesh");
   rest_count_.assign(mesh.num_edges(), 0.0f);
   for (const auto& s : rest_sources_) rest_count_[s.edge] += 1.0f;
   // An edge that two patch sides map onto is sewn: the seam's fabric (doubled, with its allowance folded

@@ -570,18 +570,20 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.nf = mesh.num_faces();
   s.rest.build(mesh);
   s.b.resize(6 * static_cast<size_t>(s.nf));
+  par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
+    for (int32_t f = r.begin(); f != r.end(); ++f) {
+      const double a00 = s.rest.inv00[f], a01 = s.rest.inv01[f], a10 = s.rest.inv10[f], a11 = s.rest.inv11[f];
+      double* bf = &s.b[6 * static_cast<size_t>(f)];
+      bf[0] = -(a00 + a10);
+      bf[1] = -(a01 + a11);
+      bf[2] = a00;
+      bf[3] = a01;
+      bf[4] = a10;
+      bf[5] = a11;
+    }
+  });
   double total_area = 0.0;
-  for (int32_t f = 0; f < s.nf; ++f) {
-    const double a00 = s.rest.inv00[f], a01 = s.rest.inv01[f], a10 = s.rest.inv10[f], a11 = s.rest.inv11[f];
-    double* bf = &s.b[6 * static_cast<size_t>(f)];
-    bf[0] = -(a00 + a10);
-    bf[1] = -(a01 + a11);
-    bf[2] = a00;
-    bf[3] = a01;
-    bf[4] = a10;
-    bf[5] = a11;
-    total_area += s.rest.area[f];
-  }
+  for (int32_t f = 0; f < s.nf; ++f) total_area += s.rest.area[f];
   // Size R: a pillow of two discs of radius a has total area 2 pi a^2; membrane tension about p R / 2.
   const double size = std::sqrt(total_area / (2.0 * std::numbers::pi));
   s.pressure = 1.0;

@@ -7,10 +7,13 @@
 // Two parallel passes: each face computes its energy and its three corner gradients from positions that
 // nobody writes; each vertex then gathers its faces' corner gradients in ascending CSR order. The energy
 // is summed by par::deterministic_reduce (tbb::parallel_deterministic_reduce) over a fixed split, so energy and
-// gradient are bit-identical for any thread count.
+// gradient are bit-identical for any thread count. TriangleRest::build (reads tri, rest, vf_offset/vf_face;
+// writes per face its own inverse rest frame and area, then per vertex its own area) is parallel the same
+// way: each face from its own edges, each vertex from its faces in CSR order.
 #include "engine/sim/tension_field.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -20,12 +23,6 @@
 namespace plushie {
 
 namespace {
-
-int32_t edge_of(const SimMesh& m, int32_t a, int32_t b) {
-  const int32_t e = m.find_edge(a, b);
-  if (e < 0) throw std::logic_error("TriangleRest: triangle edge missing");
-  return e;
-}
 
 struct Stretches {
   double s[2];
@@ -67,25 +64,37 @@ inline void principal_stretches(const double f0[3], const double f1[3], Stretche
 void TriangleRest::build(const SimMesh& m) {
   const int32_t nf = m.num_faces();
   inv00.resize(nf); inv01.resize(nf); inv10.resize(nf); inv11.resize(nf); area.resize(nf);
-  for (int32_t f = 0; f < nf; ++f) {
-    const auto& t = m.tri[f];
-    const double l01 = m.rest[edge_of(m, t[0], t[1])];
-    const double l02 = m.rest[edge_of(m, t[0], t[2])];
-    const double l12 = m.rest[edge_of(m, t[1], t[2])];
-    // Lay the rest triangle in 2D: p0 = 0, p1 = (l01, 0), p2 from the law of cosines.
-    const double px = (l01 * l01 + l02 * l02 - l12 * l12) / (2.0 * l01);
-    const double py = std::sqrt(std::max(l02 * l02 - px * px, 1e-18 * l02 * l02));
-    // Dm = [[l01, px], [0, py]]
-    const double det = l01 * py;
-    inv00[f] = py / det;
-    inv01[f] = -px / det;
-    inv10[f] = 0.0;
-    inv11[f] = l01 / det;
-    area[f] = 0.5 * det;
-  }
-  vertex_area.assign(m.num_vertices(), 0.0);
-  for (int32_t v = 0; v < m.num_vertices(); ++v)
-    for (int32_t k = m.vf_offset[v]; k < m.vf_offset[v + 1]; ++k) vertex_area[v] += area[m.vf_face[k]] / 3.0;
+  std::atomic<bool> missing{false};
+  par::parallel_for(0, nf, kFaceGrain, [&](const par::Range& r) {
+    for (int32_t f = r.begin(); f != r.end(); ++f) {
+      const auto& t = m.tri[f];
+      const int32_t e01 = m.find_edge(t[0], t[1]), e02 = m.find_edge(t[0], t[2]), e12 = m.find_edge(t[1], t[2]);
+      if (e01 < 0 || e02 < 0 || e12 < 0) {
+        missing.store(true, std::memory_order_relaxed);
+        continue;
+      }
+      const double l01 = m.rest[e01], l02 = m.rest[e02], l12 = m.rest[e12];
+      // Lay the rest triangle in 2D: p0 = 0, p1 = (l01, 0), p2 from the law of cosines.
+      const double px = (l01 * l01 + l02 * l02 - l12 * l12) / (2.0 * l01);
+      const double py = std::sqrt(std::max(l02 * l02 - px * px, 1e-18 * l02 * l02));
+      // Dm = [[l01, px], [0, py]]
+      const double det = l01 * py;
+      inv00[f] = py / det;
+      inv01[f] = -px / det;
+      inv10[f] = 0.0;
+      inv11[f] = l01 / det;
+      area[f] = 0.5 * det;
+    }
+  });
+  if (missing) throw std::logic_error("TriangleRest: triangle edge missing");
+  vertex_area.resize(m.num_vertices());
+  par::parallel_for(0, m.num_vertices(), kVertexGrain, [&](const par::Range& r) {
+    for (int32_t v = r.begin(); v != r.end(); ++v) {
+      double a = 0.0;
+      for (int32_t k = m.vf_offset[v]; k < m.vf_offset[v + 1]; ++k) a += area[m.vf_face[k]] / 3.0;
+      vertex_area[v] = a;
+    }
+  });
 }
 
 double tension_field_energy(const SimMesh& m, const TriangleRest& rest, const TensionFieldParams& prm,
