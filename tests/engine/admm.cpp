@@ -156,13 +156,21 @@ TEST_CASE("ADMM's stopping rule does not stop on a shape that is still creeping"
   CHECK(m.mesh.volume() > 1.5 * half_volume);
 }
 
+namespace {
+// A cold start of s on m, run to its stuffed shape.
+SimStatus stuff(AdmmSolver& s, Model& m) {
+  s.reset(m.mesh);
+  const SimStatus st = s.run(m.mesh, 100000);
+  REQUIRE(st.converged);
+  return st;
+}
+}  // namespace
+
 TEST_CASE("ADMM's settle carries an equilibrium on to its tighter rule or its bound, never past the plain rule") {
   const AdmmParams defaults;
   Model m = test::pillow(5.0, 0.3);
   AdmmSolver s;
-  s.reset(m.mesh);
-  const SimStatus first = s.run(m.mesh, 100000);
-  REQUIRE(first.converged);
+  const SimStatus first = stuff(s, m);
   const double volume = m.mesh.volume();
   s.settle();
   CHECK_FALSE(s.status().converged);
@@ -179,9 +187,7 @@ TEST_CASE("ADMM's settle carries an equilibrium on to its tighter rule or its bo
   short_settle.settle_iterations = 4;
   Model n = test::pillow(5.0, 0.3);
   AdmmSolver t(short_settle);
-  t.reset(n.mesh);
-  REQUIRE(t.run(n.mesh, 100000).converged);
-  const int64_t cycles = t.status().cycles;
+  const int64_t cycles = stuff(t, n).cycles;
   t.settle();
   const SimStatus bounded = t.run(n.mesh, 100000);
   CHECK(bounded.converged);
@@ -197,9 +203,7 @@ TEST_CASE("ADMM's settle carries an equilibrium on to its tighter rule or its bo
 TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equilibrium in a few iterations") {
   Model m = test::pillow(5.0, 0.3);
   AdmmSolver s;
-  s.reset(m.mesh);
-  const SimStatus cold = s.run(m.mesh, 100000);
-  REQUIRE(cold.converged);
+  const SimStatus cold = stuff(s, m);
   const double v0 = m.mesh.volume();
   for (auto& r : m.mesh.rest) r *= 1.01f;  // a fit step: the cloth 1% larger
   s.reset(m.mesh, true);
