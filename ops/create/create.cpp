@@ -399,19 +399,15 @@ Polyline2 CreateOperation::fine_outline(const Pattern& pattern) const {
 
 void CreateOperation::while_settling(const Pattern& pattern) {
   // The coarse level is over: mesh the fine level while the solver settles the coarse shape it starts from.
-  if (!settled_ || prepared_) return;
-  prepared_ = Prepared{fine_outline(pattern), {}};
-  prepared_->mesh = mesh_outline(prepared_->outline, fine_pattern_edge_);
+  if (settled_ && !fine_mesh_) fine_mesh_ = mesh_outline(fine_outline(pattern), fine_pattern_edge_);
 }
 
 FitStatus CreateOperation::refine(Model& model, FitStatus st) {
   const std::vector<Eigen::Vector2d> uv = model.pattern.patch(front_id_).all_uv();
-  if (!prepared_) {
-    prepared_ = Prepared{fine_outline(model.pattern), {}};
-    prepared_->mesh = mesh_outline(prepared_->outline, fine_pattern_edge_);
-  }
-  std::optional<FreshMesh> fresh = std::move(prepared_->mesh);
-  prepared_.reset();
+  // Meshed here unless while_settling() did it (a runner that does not settle).
+  std::optional<FreshMesh> fresh =
+      fine_mesh_ ? std::move(*fine_mesh_) : mesh_outline(fine_outline(model.pattern), fine_pattern_edge_);
+  fine_mesh_.reset();
   settled_ = false;
   const double coarse_edge = pattern_edge_;
   pattern_edge_ = fine_pattern_edge_;

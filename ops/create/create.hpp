@@ -102,11 +102,8 @@ class CreateOperation final : public Operation {
   double size_ = 0.0;     // the silhouette's bounding-box diagonal
   std::unique_ptr<PolygonDistance> target_;
   bool settled_ = false;  // the coarse level's end asked to settle: the next fit refines
-  struct Prepared {
-    Polyline2 outline;
-    std::optional<FreshMesh> mesh;
-  };
-  std::optional<Prepared> prepared_;  // the fine level's mesh, made by while_settling()
+  // The fine level's mesh as while_settling() made it (empty inside: the outline could not be meshed).
+  std::optional<std::optional<FreshMesh>> fine_mesh_;
   std::vector<int32_t> rim_;  // front patch outline (CCW), = back patch vertex ids, = 3D ids
   std::vector<double> rim_spacing_;  // arc-length fraction of each outline vertex when meshed
   std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order
