@@ -592,6 +592,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
   s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
   s.wide_lanes = params_.wide_lanes && has_avx2();
+  s.substitution.set_wide_lanes(params_.wide_lanes);
   const double rho_unit = s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);

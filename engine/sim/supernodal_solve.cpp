@@ -24,9 +24,15 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <queue>
 
 #include "engine/core/parallel.hpp"
+
+// The AVX2 kernels need GCC's target pragma (clang, which builds the fuzzers, ignores it).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PLUSHIE_AVX2_SUBSTITUTION 1
+#endif
 
 namespace plushie {
 
@@ -40,10 +46,29 @@ struct View {
   const int* px;
   const int* s;
   const T* x;
-  View(const cholmod_factor* L, const T* values)
+  const double* inv;  // per column: 1 / L(c, c)
+  View(const cholmod_factor* L, const T* values, const double* inverse_diagonal)
       : super(static_cast<const int*>(L->super)), pi(static_cast<const int*>(L->pi)),
-        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(values) {}
+        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(values), inv(inverse_diagonal) {}
 };
+
+// Four doubles in one value: GCC's vector extension, two SSE2 registers on the baseline instruction set
+// and one AVX register where the caller's target has it; every operation acts lane by lane, as on doubles.
+// Always inlined, so that no V4 crosses a call: GCC's warning about the ABI of AVX values passed without
+// AVX (-Wpsabi, at every baseline call) is off for this file.
+#pragma GCC diagnostic ignored "-Wpsabi"
+using V4 = double __attribute__((vector_size(32)));
+__attribute__((always_inline)) inline V4 load4(const double* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+__attribute__((always_inline)) inline V4 load4(const float* p) {
+  float __attribute__((vector_size(16))) f;
+  std::memcpy(&f, p, sizeof f);
+  return __builtin_convertvector(f, V4);
+}
+__attribute__((always_inline)) inline double lane_sum(V4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // One supernode's right-hand sides as three contiguous arrays (x, y, z): the inner loops then run over
 // contiguous memory (and vectorize) instead of over scattered rows of w.
@@ -58,326 +83,56 @@ struct Rows3 {
   }
 };
 
-// The diagonal block's forward solve: z[d][0, ncols) <- L11^-1 z[d].
-template <class T>
-inline void diagonal_forward(const T* Lx, int ncols, int nsrow, double* const z[3]) {
-  double* __restrict z0 = z[0];
-  double* __restrict z1 = z[1];
-  double* __restrict z2 = z[2];
-  for (int j = 0; j < ncols; ++j) {
-    const T* col = Lx + static_cast<size_t>(j) * nsrow;
-    const double d = static_cast<double>(col[j]);
-    const double a0 = z0[j] /= d, a1 = z1[j] /= d, a2 = z2[j] /= d;
-    for (int i = j + 1; i < ncols; ++i) {
-      const double l = col[i];
-      z0[i] -= l * a0;
-      z1[i] -= l * a1;
-      z2[i] -= l * a2;
-    }
-  }
-}
-
-// s[d][i - begin] = sum_j L(i, j) z[d][j] over the supernode's columns j, for its rows i in [begin, end)
-// below the diagonal block. Columns four at a time, the same grouping for every row whatever the range.
-template <class T>
-inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end, const double* const z[3],
-                           double* const s[3]) {
-  const int len = end - begin;
-  double* __restrict s0 = s[0];
-  double* __restrict s1 = s[1];
-  double* __restrict s2 = s[2];
-  std::fill_n(s0, len, 0.0);
-  std::fill_n(s1, len, 0.0);
-  std::fill_n(s2, len, 0.0);
-  int j = 0;
-  for (; j + 4 <= ncols; j += 4) {
-    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
-    const T* __restrict c1 = c0 + nsrow;
-    const T* __restrict c2 = c1 + nsrow;
-    const T* __restrict c3 = c2 + nsrow;
-    const double x0 = z[0][j], x1 = z[0][j + 1], x2 = z[0][j + 2], x3 = z[0][j + 3];
-    const double y0 = z[1][j], y1 = z[1][j + 1], y2 = z[1][j + 2], y3 = z[1][j + 3];
-    const double w0 = z[2][j], w1 = z[2][j + 1], w2 = z[2][j + 2], w3 = z[2][j + 3];
-    for (int i = 0; i < len; ++i) {
-      const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
-      s0[i] += (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
-      s1[i] += (l0 * y0 + l1 * y1) + (l2 * y2 + l3 * y3);
-      s2[i] += (l0 * w0 + l1 * w1) + (l2 * w2 + l3 * w3);
-    }
-  }
-  for (; j < ncols; ++j) {
-    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
-    const double x0 = z[0][j], y0 = z[1][j], w0 = z[2][j];
-    for (int i = 0; i < len; ++i) {
-      const double l0 = c0[i];
-      s0[i] += l0 * x0;
-      s1[i] += l0 * y0;
-      s2[i] += l0 * w0;
-    }
-  }
-}
-
-// a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
-// [jbegin, jend). Four columns at a time, each still summed over its rows in order (the same result
-// whatever the range): twelve sums in flight instead of three.
-template <class T>
-inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
-                       double* const a[3]) {
-  const double* __restrict g0 = g[0];
-  const double* __restrict g1 = g[1];
-  const double* __restrict g2 = g[2];
-  int j = jbegin;
-  for (; j + 4 <= jend; j += 4) {
-    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow;
-    const T* __restrict c1 = c0 + nsrow;
-    const T* __restrict c2 = c1 + nsrow;
-    const T* __restrict c3 = c2 + nsrow;
-    double x0 = 0, x1 = 0, x2 = 0, x3 = 0, y0 = 0, y1 = 0, y2 = 0, y3 = 0, w0 = 0, w1 = 0, w2 = 0, w3 = 0;
-    for (int i = ncols; i < nsrow; ++i) {
-      const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
-      const double h0 = g0[i], h1 = g1[i], h2 = g2[i];
-      x0 += l0 * h0;
-      x1 += l1 * h0;
-      x2 += l2 * h0;
-      x3 += l3 * h0;
-      y0 += l0 * h1;
-      y1 += l1 * h1;
-      y2 += l2 * h1;
-      y3 += l3 * h1;
-      w0 += l0 * h2;
-      w1 += l1 * h2;
-      w2 += l2 * h2;
-      w3 += l3 * h2;
-    }
-    const double sums[3][4] = {{x0, x1, x2, x3}, {y0, y1, y2, y3}, {w0, w1, w2, w3}};
-    for (int d = 0; d < 3; ++d)
-      for (int q = 0; q < 4; ++q) a[d][j + q] = sums[d][q];
-  }
-  for (; j < jend; ++j) {
-    const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
-    double a0 = 0.0, a1 = 0.0, a2 = 0.0;
-    for (int i = ncols; i < nsrow; ++i) {
-      const double l = col[i];
-      a0 += l * g0[i];
-      a1 += l * g1[i];
-      a2 += l * g2[i];
-    }
-    a[0][j] = a0;
-    a[1][j] = a1;
-    a[2][j] = a2;
-  }
-}
-
-// Row j of a back solve: its three values, less the sums a over the rows after it, divided by L(j, j).
-template <class T>
-inline void solve_row(T diagonal, double a0, double a1, double a2, double* row) {
-  const double d = static_cast<double>(diagonal);
-  row[0] = (row[0] - a0) / d;
-  row[1] = (row[1] - a1) / d;
-  row[2] = (row[2] - a2) / d;
-}
-
-// The diagonal block's back solve: w's rows k1 .. k1 + ncols - 1, last to first, given the sums a over
-// the rows below.
-template <class T>
-inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* const a[3], double* wk) {
-  for (int j = ncols - 1; j >= 0; --j) {
-    const T* col = Lx + static_cast<size_t>(j) * nsrow;
-    double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
-    for (int i = j + 1; i < ncols; ++i) {
-      const double l = col[i];
-      a0 += l * wk[3 * i];
-      a1 += l * wk[3 * i + 1];
-      a2 += l * wk[3 * i + 2];
-    }
-    solve_row(col[j], a0, a1, a2, wk + 3 * j);
-  }
-}
-
-// The diagonal blocks of the largest supernodes (the top separators, up to 1,500 columns at 200k
-// vertices) hold a third of the top's values: solved in panels of kPanel columns, each panel's triangle
-// on one thread and its update of the rows below it (forward) or the sums it needs from them (backward)
-// on every thread. The forward pass subtracts in the same order as diagonal_forward (ascending columns
-// for every row), so it gives the same bits; the backward pass sums each column's rows from the last
-// up, whatever the panels, so its result does not depend on the thread count either.
-constexpr int kPanel = 128;
-// A wide supernode whose diagonal block is solved in panels.
-template <class T>
-inline bool paneled(const View<T>& L, int k) { return L.super[k + 1] - L.super[k] >= 2 * kPanel; }
-
-template <class T>
-void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, double* const z[3]) {
-  double* __restrict z0 = z[0];
-  double* __restrict z1 = z[1];
-  double* __restrict z2 = z[2];
-  for (int p0 = 0; p0 < ncols; p0 += kPanel) {
-    const int p1 = std::min(p0 + kPanel, ncols);
-    for (int j = p0; j < p1; ++j) {
-      const T* col = Lx + static_cast<size_t>(j) * nsrow;
-      const double d = static_cast<double>(col[j]);
-      const double a0 = z0[j] /= d, a1 = z1[j] /= d, a2 = z2[j] /= d;
-      for (int i = j + 1; i < p1; ++i) {
-        const double l = col[i];
-        z0[i] -= l * a0;
-        z1[i] -= l * a1;
-        z2[i] -= l * a2;
-      }
-    }
-    if (p1 == ncols) break;
-    par::parallel_for(p1, ncols, 256, [&](const par::Range& range) {
-      for (int j = p0; j < p1; ++j) {
-        const T* col = Lx + static_cast<size_t>(j) * nsrow;
-        const double a0 = z0[j], a1 = z1[j], a2 = z2[j];
-        for (int i = range.begin(); i != range.end(); ++i) {
-          const double l = col[i];
-          z0[i] -= l * a0;
-          z1[i] -= l * a1;
-          z2[i] -= l * a2;
-        }
-      }
-    });
-  }
-}
-
-template <class T>
-void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, double* const a[3], double* wk) {
-  for (int p1 = ncols; p1 > 0; p1 -= kPanel) {
-    const int p0 = std::max(0, p1 - kPanel);
-    if (p1 < ncols)
-      par::parallel_for(p0, p1, 16, [&](const par::Range& range) {
-        for (int j = range.begin(); j != range.end(); ++j) {
-          const T* col = Lx + static_cast<size_t>(j) * nsrow;
-          double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
-          for (int i = ncols - 1; i >= p1; --i) {
-            const double l = col[i];
-            a0 += l * wk[3 * i];
-            a1 += l * wk[3 * i + 1];
-            a2 += l * wk[3 * i + 2];
-          }
-          a[0][j] = a0;
-          a[1][j] = a1;
-          a[2][j] = a2;
-        }
-      });
-    for (int j = p1 - 1; j >= p0; --j) {
-      const T* col = Lx + static_cast<size_t>(j) * nsrow;
-      double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
-      for (int i = p1 - 1; i > j; --i) {
-        const double l = col[i];
-        a0 += l * wk[3 * i];
-        a1 += l * wk[3 * i + 1];
-        a2 += l * wk[3 * i + 2];
-      }
-      solve_row(col[j], a0, a1, a2, wk + 3 * j);
-    }
-  }
-}
-
-// Supernode k of the factor: its first column, its columns and rows, its values and row indices.
-template <class T>
-struct Supernode {
-  int k1, ncols, nsrow;
-  const T* Lx;
-  const int* rows;
-  Supernode(const View<T>& L, int k)
-      : k1(L.super[k]), ncols(L.super[k + 1] - L.super[k]), nsrow(L.pi[k + 1] - L.pi[k]), Lx(L.x + L.px[k]),
-        rows(L.s + L.pi[k]) {}
+// What substitute() needs of analyze()'s split (SupernodalSolve's members).
+struct Plan {
+  int32_t tasks;
+  const int32_t* task_first;
+  const int32_t* task_last;
+  const int32_t* task_col_end;
+  const std::vector<int32_t>& top;
+  const int32_t* top_index;
+  int32_t top_columns;
+  int32_t max_rows;
+  int32_t n;
 };
 
-// The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved, their values also left in the
-// first ncols entries of r.
-template <class T>
-inline void forward_diagonal(const Supernode<T>& sn, double* w, Rows3& r) {
-  double* wk = w + 3 * static_cast<size_t>(sn.k1);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, r.c);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
-}
-
-// The backward step's input: the rows below the diagonal block, from w into r's entries ncols .. nsrow - 1.
-template <class T>
-inline void gather_below(const Supernode<T>& sn, const double* w, Rows3& r) {
-  for (int i = sn.ncols; i < sn.nsrow; ++i)
-    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(sn.rows[i]) + d];
-}
-
-// Forward elimination of supernode k: w's own columns solved, the sums for the rows below subtracted from
-// w (rows at or after col_end added to top[top_index[row]] instead, to subtract later).
-template <class T>
-inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top,
-                    Rows3& r) {
-  const Supernode<T> sn(L, k);
-  forward_diagonal(sn, w, r);
-  double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
-  below_products(sn.Lx, sn.ncols, sn.nsrow, sn.ncols, sn.nsrow, r.c, s);
-  // The first row at or after col_end (rows are ascending).
-  const int split =
-      static_cast<int>(std::lower_bound(sn.rows + sn.ncols, sn.rows + sn.nsrow, col_end) - sn.rows);
-  for (int i = sn.ncols; i < split; ++i)
-    for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= r.c[d][i];
-  for (int i = split; i < sn.nsrow; ++i)
-    for (int d = 0; d < 3; ++d) top[3 * static_cast<size_t>(top_index[sn.rows[i]]) + d] += r.c[d][i];
-}
-
-// Back substitution of supernode k: its columns of w from the rows below, already final.
-template <class T>
-inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
-  const Supernode<T> sn(L, k);
-  gather_below(sn, w, r);
-  below_dots(sn.Lx, sn.ncols, sn.nsrow, 0, sn.ncols, r.c, r.c);
-  diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
-}
-
-// forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
-// parallel blocks (each row's sum the same as forward() gives).
-template <class T>
-void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
-  const Supernode<T> sn(L, k);
-  double* wk = w + 3 * static_cast<size_t>(sn.k1);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  if (paneled(L, k)) diagonal_forward_panels(sn.Lx, sn.ncols, sn.nsrow, r.c);
-  else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, r.c);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
-  par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
-    Rows3 sums(static_cast<int>(range.size()));
-    below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums.c);
-    for (int i = range.begin(); i != range.end(); ++i)
-      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= sums.c[d][i - range.begin()];
-  });
-}
-
-// backward() of a large supernode: the sums over the rows below its diagonal block, per column, in
-// parallel.
-template <class T>
-void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
-  const Supernode<T> sn(L, k);
-  gather_below(sn, w, r);
-  par::parallel_for(0, sn.ncols, 16, [&](const par::Range& range) {
-    below_dots(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, r.c);
-  });
-  if (paneled(L, k)) diagonal_backward_panels(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
-  else diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, r.c, w + 3 * static_cast<size_t>(sn.k1));
-}
-
-// A top supernode worth splitting across threads.
-inline bool wide(const int* super, const int* pi, int k) {
-  return static_cast<int64_t>(super[k + 1] - super[k]) * (pi[k + 1] - pi[k]) >= 32768;
-}
-template <class T>
-inline bool wide(const View<T>& L, int k) { return wide(L.super, L.pi, k); }
-
 }  // namespace
+
+namespace {
+namespace base {
+#include "engine/sim/supernodal_kernels.inl"
+}  // namespace base
+}  // namespace
+
+#if defined(PLUSHIE_AVX2_SUBSTITUTION)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace {
+namespace avx2 {
+#include "engine/sim/supernodal_kernels.inl"
+}  // namespace avx2
+}  // namespace
+#pragma GCC pop_options
+#endif
+
+namespace {
+#if defined(PLUSHIE_AVX2_SUBSTITUTION)
+bool has_avx2() { return __builtin_cpu_supports("avx2"); }
+#else
+bool has_avx2() { return false; }
+#endif
+}  // namespace
+
+SupernodalSolve::SupernodalSolve() : wide_lanes_(has_avx2()) {}
+
+void SupernodalSolve::set_wide_lanes(bool on) { wide_lanes_ = on && has_avx2(); }
 
 bool SupernodalSolve::analyze(const cholmod_factor* L) {
   ready_ = false;
   if (!L || !L->is_super || !L->is_ll || L->itype != CHOLMOD_INT || L->xtype != CHOLMOD_REAL ||
       L->dtype != CHOLMOD_DOUBLE || !L->super || !L->pi || !L->px || !L->s || !L->Perm)
     return false;
-  const View<double> v(L, static_cast<const double*>(L->x));
+  const View<double> v(L, static_cast<const double*>(L->x), nullptr);
   n_ = static_cast<int32_t>(L->n);
   const int ns = static_cast<int>(L->nsuper);
   max_rows_ = 0;
@@ -455,8 +210,8 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
   for (int k = 0; k < ns; ++k)
     if (is_top[k]) {
       top_.push_back(k);
-      wide_top_ += wide(v, k);
-      paneled_top_ += wide(v, k) && paneled(v, k);
+      wide_top_ += base::wide(v, k);
+      paneled_top_ += base::wide(v, k) && base::paneled(v, k);
       top_work += static_cast<double>(v.super[k + 1] - v.super[k]) * (v.pi[k + 1] - v.pi[k]);
       for (int c = v.super[k]; c < v.super[k + 1]; ++c) top_index_[c] = top_columns_++;
     }
@@ -501,16 +256,31 @@ void SupernodalSolve::permute_out(const cholmod_factor* L, double* x) const {
 
 void SupernodalSolve::solve_in_place(const cholmod_factor* L, bool rounded) {
   if (!rounded) {
-    const View<double> v(L, static_cast<const double*>(L->x));
+    invert_diagonal(L);
+    const View<double> v(L, static_cast<const double*>(L->x), inverse_diagonal_.data());
     substitute(v, v);
     return;
   }
-  View<float> back(L, reversed_.data());
+  View<float> back(L, reversed_.data(), inverse_diagonal_.data());
   back.px = reversed_px_.data();
-  substitute(View<float>(L, rounded_.data()), back);
+  substitute(View<float>(L, rounded_.data(), inverse_diagonal_.data()), back);
+}
+
+void SupernodalSolve::invert_diagonal(const cholmod_factor* L) {
+  const View<double> v(L, static_cast<const double*>(L->x), nullptr);
+  inverse_diagonal_.resize(n_);
+  par::parallel_for(0, static_cast<int32_t>(L->nsuper), 256, [&](const par::Range& r) {
+    for (int32_t k = r.begin(); k != r.end(); ++k) {
+      const int nsrow = v.pi[k + 1] - v.pi[k];
+      const double* Lx = v.x + v.px[k];
+      for (int j = 0; j < v.super[k + 1] - v.super[k]; ++j)
+        inverse_diagonal_[v.super[k] + j] = 1.0 / Lx[static_cast<size_t>(j) * nsrow + j];
+    }
+  });
 }
 
 void SupernodalSolve::round_values(const cholmod_factor* L) {
+  invert_diagonal(L);
   const double* lx = static_cast<const double*>(L->x);
   rounded_.resize(L->xsize);
   par::parallel_for(0, static_cast<int32_t>((L->xsize + 65535) / 65536), 1, [&](const par::Range& r) {
@@ -534,41 +304,15 @@ void SupernodalSolve::round_values(const cholmod_factor* L) {
 
 template <class V>
 void SupernodalSolve::substitute(const V& v, const V& vb) {
-  double* w = w_.data();
-  const int32_t tasks = static_cast<int32_t>(task_first_.size());
-  const size_t slice = 3 * static_cast<size_t>(top_columns_);
-  par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
-    Rows3 scratch(max_rows_);
-    for (int32_t t = r.begin(); t != r.end(); ++t) {
-      double* top = buffer_.data() + t * slice;
-      std::fill_n(top, slice, 0.0);
-      for (int32_t k = task_first_[t]; k <= task_last_[t]; ++k)
-        forward(v, k, w, task_col_end_[t], top_index_.data(), top, scratch);
-    }
-  });
-  for (int32_t t = 0; t < tasks; ++t) {
-    const double* top = buffer_.data() + t * slice;
-    for (int32_t k : top_)
-      for (int c = v.super[k]; c < v.super[k + 1]; ++c) {
-        const size_t i = 3 * static_cast<size_t>(top_index_[c]);
-        for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(c) + d] -= top[i + d];
-      }
+  const Plan plan{static_cast<int32_t>(task_first_.size()), task_first_.data(), task_last_.data(), task_col_end_.data(),
+                  top_, top_index_.data(), top_columns_, max_rows_, n_};
+#if defined(PLUSHIE_AVX2_SUBSTITUTION)
+  if (wide_lanes_) {
+    avx2::substitute(plan, v, vb, w_.data(), buffer_.data());
+    return;
   }
-  // The top supernodes see only top rows below them (ancestors of a top supernode are top).
-  Rows3 scratch(max_rows_);
-  for (int32_t k : top_) {
-    if (wide(v, k)) forward_wide(v, k, w, scratch);
-    else forward(v, k, w, n_, top_index_.data(), nullptr, scratch);
-  }
-  for (auto it = top_.rbegin(); it != top_.rend(); ++it) {
-    if (wide(v, *it)) backward_wide(vb, *it, w, scratch);
-    else backward(vb, *it, w, scratch);
-  }
-  par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
-    Rows3 task_scratch(max_rows_);
-    for (int32_t t = r.begin(); t != r.end(); ++t)
-      for (int32_t k = task_last_[t]; k >= task_first_[t]; --k) backward(vb, k, w, task_scratch);
-  });
+#endif
+  base::substitute(plan, v, vb, w_.data(), buffer_.data());
 }
 
 }  // namespace plushie

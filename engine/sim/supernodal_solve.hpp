@@ -15,6 +15,7 @@ namespace plushie {
 
 class SupernodalSolve {
  public:
+  SupernodalSolve();
   // Reads the factor's structure (supernodes, their tree, the split into subtrees); call again after every
   // symbolic analysis. False when the factor is not a postordered supernodal LL^T factor, in which case
   // solve() must not be used.
@@ -35,6 +36,10 @@ class SupernodalSolve {
   // row), solve_in_place() solves it there, and the caller reads the solution from it the same way.
   double* rhs_in_factor_order() { return w_.data(); }
   void solve_in_place(const cholmod_factor_struct* factor, bool rounded);
+  // The kernels compiled for AVX2 where the processor has it (the default), else for the baseline
+  // instruction set: the same bits either way.
+  void set_wide_lanes(bool on);
+  bool wide_lanes() const { return wide_lanes_; }
   std::size_t factor_entries() const { return rounded_.size(); }
 
   int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }
@@ -44,6 +49,7 @@ class SupernodalSolve {
 
  private:
   bool ready_ = false;
+  bool wide_lanes_ = false;
   int32_t n_ = 0;
   std::vector<int32_t> task_first_, task_last_;  // supernode ranges, one per subtree, ascending
   std::vector<int32_t> task_col_end_;            // first column after the subtree's columns
@@ -59,6 +65,8 @@ class SupernodalSolve {
   HugeVector<float> rounded_;                    // the factor's values as float (round_values)
   HugeVector<float> reversed_;                   // the same, the supernodes in reverse order (back substitution)
   std::vector<int> reversed_px_;                 // per supernode: its first value in reversed_
+  std::vector<double> inverse_diagonal_;         // per column: 1 / L(c, c), from the double values
+  void invert_diagonal(const cholmod_factor_struct* factor);
   void permute_in(const cholmod_factor_struct* factor, const double* b);
   void permute_out(const cholmod_factor_struct* factor, double* x) const;
   template <class View>

@@ -41,7 +41,7 @@ Eigen::SparseMatrix<double> pillow_matrix(const SimMesh& m) {
 
 }  // namespace
 
-TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same for 1 and 2 threads") {
+TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same for 1 and 2 threads and with or without AVX2") {
   // A few supernodes (all "top"); thousands in subtrees; then top supernodes split across threads too.
   for (const double edge : {2.5, 0.5, 0.2}) {
     CAPTURE(edge);
@@ -88,5 +88,18 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     Eigen::MatrixXd correction(K.rows(), 3);
     sub.solve_rounded(chol.factor(), residual.data(), correction.data());
     CHECK((r1 + correction - reference).norm() < 0.05 * err * reference.norm());  // measured 2e-5 to 5e-3
+    // The kernels compiled for AVX2 and for the baseline instruction set: the same bits, both factors.
+    if (sub.wide_lanes()) {
+      SupernodalSolve narrow;
+      narrow.set_wide_lanes(false);
+      REQUIRE(!narrow.wide_lanes());
+      REQUIRE(narrow.analyze(chol.factor()));
+      narrow.round_values(chol.factor());
+      Eigen::MatrixXd xn(K.rows(), 3), rn(K.rows(), 3);
+      narrow.solve(chol.factor(), b.data(), xn.data());
+      narrow.solve_rounded(chol.factor(), b.data(), rn.data());
+      CHECK(xn == x1);
+      CHECK(rn == r1);
+    }
   }
 }

@@ -1,0 +1,372 @@
+// The substitutions' kernels (supernodal_solve.cpp), included by it twice: for the baseline instruction
+// set and once more under `#pragma GCC target("avx2")`, each time inside its own namespace (so that the two
+// compilations never merge). Without FMA: the two give the same bits.
+//
+// Reads and writes what supernodal_solve.cpp's header says; why the result does not depend on the thread
+// count is said there too.
+
+// The diagonal block's forward solve: z[d][0, ncols) <- L11^-1 z[d].
+// inv: the block's inverse diagonal (a multiplication instead of a division on each column's critical path).
+template <class T>
+inline void diagonal_forward(const T* Lx, int ncols, int nsrow, const double* inv, double* const z[3]) {
+  double* __restrict z0 = z[0];
+  double* __restrict z1 = z[1];
+  double* __restrict z2 = z[2];
+  for (int j = 0; j < ncols; ++j) {
+    const T* col = Lx + static_cast<size_t>(j) * nsrow;
+    const double d = inv[j];
+    const double a0 = z0[j] *= d, a1 = z1[j] *= d, a2 = z2[j] *= d;
+    for (int i = j + 1; i < ncols; ++i) {
+      const double l = col[i];
+      z0[i] -= l * a0;
+      z1[i] -= l * a1;
+      z2[i] -= l * a2;
+    }
+  }
+}
+
+// s[d][i - begin] = sum_j L(i, j) z[d][j] over the supernode's columns j, for its rows i in [begin, end)
+// below the diagonal block. Columns four at a time, the same grouping for every row whatever the range.
+template <class T>
+inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end, const double* const z[3],
+                           double* const s[3]) {
+  const int len = end - begin;
+  double* __restrict s0 = s[0];
+  double* __restrict s1 = s[1];
+  double* __restrict s2 = s[2];
+  std::fill_n(s0, len, 0.0);
+  std::fill_n(s1, len, 0.0);
+  std::fill_n(s2, len, 0.0);
+  int j = 0;
+  for (; j + 4 <= ncols; j += 4) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
+    const T* __restrict c1 = c0 + nsrow;
+    const T* __restrict c2 = c1 + nsrow;
+    const T* __restrict c3 = c2 + nsrow;
+    const double x0 = z[0][j], x1 = z[0][j + 1], x2 = z[0][j + 2], x3 = z[0][j + 3];
+    const double y0 = z[1][j], y1 = z[1][j + 1], y2 = z[1][j + 2], y3 = z[1][j + 3];
+    const double w0 = z[2][j], w1 = z[2][j + 1], w2 = z[2][j + 2], w3 = z[2][j + 3];
+    for (int i = 0; i < len; ++i) {
+      const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
+      s0[i] += (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
+      s1[i] += (l0 * y0 + l1 * y1) + (l2 * y2 + l3 * y3);
+      s2[i] += (l0 * w0 + l1 * w1) + (l2 * w2 + l3 * w3);
+    }
+  }
+  for (; j < ncols; ++j) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
+    const double x0 = z[0][j], y0 = z[1][j], w0 = z[2][j];
+    for (int i = 0; i < len; ++i) {
+      const double l0 = c0[i];
+      s0[i] += l0 * x0;
+      s1[i] += l0 * y0;
+      s2[i] += l0 * w0;
+    }
+  }
+}
+
+// a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
+// [jbegin, jend). Each sum runs in four lanes (the rows ncols + 4m + lane), added up lane by lane and then
+// the last nsrow - ncols mod 4 rows in order: a fixed order whatever the range, with sums in flight
+// instead of one chain of additions per column (the back substitution's critical path).
+template <class T>
+inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
+                       double* const a[3]) {
+  const double* __restrict g0 = g[0];
+  const double* __restrict g1 = g[1];
+  const double* __restrict g2 = g[2];
+  const int quad_end = ncols + (nsrow - ncols) / 4 * 4;
+  int j = jbegin;
+  for (; j + 2 <= jend; j += 2) {
+    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow;
+    const T* __restrict c1 = c0 + nsrow;
+    V4 x0{}, x1{}, y0{}, y1{}, w0{}, w1{};
+    for (int i = ncols; i < quad_end; i += 4) {
+      const V4 l0 = load4(c0 + i), l1 = load4(c1 + i);
+      const V4 h0 = load4(g0 + i), h1 = load4(g1 + i), h2 = load4(g2 + i);
+      x0 += l0 * h0;
+      x1 += l1 * h0;
+      y0 += l0 * h1;
+      y1 += l1 * h1;
+      w0 += l0 * h2;
+      w1 += l1 * h2;
+    }
+    double sums[3][2] = {{lane_sum(x0), lane_sum(x1)}, {lane_sum(y0), lane_sum(y1)}, {lane_sum(w0), lane_sum(w1)}};
+    for (int i = quad_end; i < nsrow; ++i) {
+      const double l0 = c0[i], l1 = c1[i];
+      sums[0][0] += l0 * g0[i];
+      sums[0][1] += l1 * g0[i];
+      sums[1][0] += l0 * g1[i];
+      sums[1][1] += l1 * g1[i];
+      sums[2][0] += l0 * g2[i];
+      sums[2][1] += l1 * g2[i];
+    }
+    for (int d = 0; d < 3; ++d) {
+      a[d][j] = sums[d][0];
+      a[d][j + 1] = sums[d][1];
+    }
+  }
+  for (; j < jend; ++j) {
+    const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
+    V4 x{}, y{}, w{};
+    for (int i = ncols; i < quad_end; i += 4) {
+      const V4 l = load4(col + i);
+      x += l * load4(g0 + i);
+      y += l * load4(g1 + i);
+      w += l * load4(g2 + i);
+    }
+    double a0 = lane_sum(x), a1 = lane_sum(y), a2 = lane_sum(w);
+    for (int i = quad_end; i < nsrow; ++i) {
+      const double l = col[i];
+      a0 += l * g0[i];
+      a1 += l * g1[i];
+      a2 += l * g2[i];
+    }
+    a[0][j] = a0;
+    a[1][j] = a1;
+    a[2][j] = a2;
+  }
+}
+
+// Row j of a back solve: its three values, less the sums a over the rows after it, times 1 / L(j, j).
+inline void solve_row(double inverse_diagonal, double a0, double a1, double a2, double* row) {
+  row[0] = (row[0] - a0) * inverse_diagonal;
+  row[1] = (row[1] - a1) * inverse_diagonal;
+  row[2] = (row[2] - a2) * inverse_diagonal;
+}
+
+// The diagonal block's back solve: w's rows k1 .. k1 + ncols - 1, last to first, given the sums a over
+// the rows below.
+template <class T>
+inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* inv, const double* const a[3],
+                              double* wk) {
+  for (int j = ncols - 1; j >= 0; --j) {
+    const T* col = Lx + static_cast<size_t>(j) * nsrow;
+    double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+    for (int i = j + 1; i < ncols; ++i) {
+      const double l = col[i];
+      a0 += l * wk[3 * i];
+      a1 += l * wk[3 * i + 1];
+      a2 += l * wk[3 * i + 2];
+    }
+    solve_row(inv[j], a0, a1, a2, wk + 3 * j);
+  }
+}
+
+// The diagonal blocks of the largest supernodes (the top separators, up to 1,500 columns at 200k
+// vertices) hold a third of the top's values: solved in panels of kPanel columns, each panel's triangle
+// on one thread and its update of the rows below it (forward) or the sums it needs from them (backward)
+// on every thread. The forward pass subtracts in the same order as diagonal_forward (ascending columns
+// for every row), so it gives the same bits; the backward pass sums each column's rows from the last
+// up, whatever the panels, so its result does not depend on the thread count either.
+constexpr int kPanel = 128;
+// A wide supernode whose diagonal block is solved in panels.
+template <class T>
+inline bool paneled(const View<T>& L, int k) { return L.super[k + 1] - L.super[k] >= 2 * kPanel; }
+
+template <class T>
+void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, const double* inv, double* const z[3]) {
+  double* __restrict z0 = z[0];
+  double* __restrict z1 = z[1];
+  double* __restrict z2 = z[2];
+  for (int p0 = 0; p0 < ncols; p0 += kPanel) {
+    const int p1 = std::min(p0 + kPanel, ncols);
+    for (int j = p0; j < p1; ++j) {
+      const T* col = Lx + static_cast<size_t>(j) * nsrow;
+      const double d = inv[j];
+      const double a0 = z0[j] *= d, a1 = z1[j] *= d, a2 = z2[j] *= d;
+      for (int i = j + 1; i < p1; ++i) {
+        const double l = col[i];
+        z0[i] -= l * a0;
+        z1[i] -= l * a1;
+        z2[i] -= l * a2;
+      }
+    }
+    if (p1 == ncols) break;
+    par::parallel_for(p1, ncols, 256, [&](const par::Range& range) {
+      for (int j = p0; j < p1; ++j) {
+        const T* col = Lx + static_cast<size_t>(j) * nsrow;
+        const double a0 = z0[j], a1 = z1[j], a2 = z2[j];
+        for (int i = range.begin(); i != range.end(); ++i) {
+          const double l = col[i];
+          z0[i] -= l * a0;
+          z1[i] -= l * a1;
+          z2[i] -= l * a2;
+        }
+      }
+    });
+  }
+}
+
+template <class T>
+void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* inv, double* const a[3], double* wk) {
+  for (int p1 = ncols; p1 > 0; p1 -= kPanel) {
+    const int p0 = std::max(0, p1 - kPanel);
+    if (p1 < ncols)
+      par::parallel_for(p0, p1, 16, [&](const par::Range& range) {
+        for (int j = range.begin(); j != range.end(); ++j) {
+          const T* col = Lx + static_cast<size_t>(j) * nsrow;
+          double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+          for (int i = ncols - 1; i >= p1; --i) {
+            const double l = col[i];
+            a0 += l * wk[3 * i];
+            a1 += l * wk[3 * i + 1];
+            a2 += l * wk[3 * i + 2];
+          }
+          a[0][j] = a0;
+          a[1][j] = a1;
+          a[2][j] = a2;
+        }
+      });
+    for (int j = p1 - 1; j >= p0; --j) {
+      const T* col = Lx + static_cast<size_t>(j) * nsrow;
+      double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
+      for (int i = p1 - 1; i > j; --i) {
+        const double l = col[i];
+        a0 += l * wk[3 * i];
+        a1 += l * wk[3 * i + 1];
+        a2 += l * wk[3 * i + 2];
+      }
+      solve_row(inv[j], a0, a1, a2, wk + 3 * j);
+    }
+  }
+}
+
+// Supernode k of the factor: its first column, its columns and rows, its values and row indices.
+template <class T>
+struct Supernode {
+  int k1, ncols, nsrow;
+  const T* Lx;
+  const int* rows;
+  const double* inv;
+  Supernode(const View<T>& L, int k)
+      : k1(L.super[k]), ncols(L.super[k + 1] - L.super[k]), nsrow(L.pi[k + 1] - L.pi[k]), Lx(L.x + L.px[k]),
+        rows(L.s + L.pi[k]), inv(L.inv + L.super[k]) {}
+};
+
+// The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved, their values also left in the
+// first ncols entries of r.
+template <class T>
+inline void forward_diagonal(const Supernode<T>& sn, double* w, Rows3& r) {
+  double* wk = w + 3 * static_cast<size_t>(sn.k1);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+}
+
+// The backward step's input: the rows below the diagonal block, from w into r's entries ncols .. nsrow - 1.
+template <class T>
+inline void gather_below(const Supernode<T>& sn, const double* w, Rows3& r) {
+  for (int i = sn.ncols; i < sn.nsrow; ++i)
+    for (int d = 0; d < 3; ++d) r.c[d][i] = w[3 * static_cast<size_t>(sn.rows[i]) + d];
+}
+
+// Forward elimination of supernode k: w's own columns solved, the sums for the rows below subtracted from
+// w (rows at or after col_end added to top[top_index[row]] instead, to subtract later).
+template <class T>
+inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top,
+                    Rows3& r) {
+  const Supernode<T> sn(L, k);
+  forward_diagonal(sn, w, r);
+  double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
+  below_products(sn.Lx, sn.ncols, sn.nsrow, sn.ncols, sn.nsrow, r.c, s);
+  // The first row at or after col_end (rows are ascending).
+  const int split =
+      static_cast<int>(std::lower_bound(sn.rows + sn.ncols, sn.rows + sn.nsrow, col_end) - sn.rows);
+  for (int i = sn.ncols; i < split; ++i)
+    for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= r.c[d][i];
+  for (int i = split; i < sn.nsrow; ++i)
+    for (int d = 0; d < 3; ++d) top[3 * static_cast<size_t>(top_index[sn.rows[i]]) + d] += r.c[d][i];
+}
+
+// Back substitution of supernode k: its columns of w from the rows below, already final.
+template <class T>
+inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
+  const Supernode<T> sn(L, k);
+  gather_below(sn, w, r);
+  below_dots(sn.Lx, sn.ncols, sn.nsrow, 0, sn.ncols, r.c, r.c);
+  diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, w + 3 * static_cast<size_t>(sn.k1));
+}
+
+// forward() of a large supernode whose rows all lie in w, with the rows below its diagonal block in
+// parallel blocks (each row's sum the same as forward() gives).
+template <class T>
+void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
+  const Supernode<T> sn(L, k);
+  double* wk = w + 3 * static_cast<size_t>(sn.k1);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+  if (paneled(L, k)) diagonal_forward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
+  else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
+  for (int j = 0; j < sn.ncols; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
+    Rows3 sums(static_cast<int>(range.size()));
+    below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums.c);
+    for (int i = range.begin(); i != range.end(); ++i)
+      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= sums.c[d][i - range.begin()];
+  });
+}
+
+// backward() of a large supernode: the sums over the rows below its diagonal block, per column, in
+// parallel.
+template <class T>
+void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
+  const Supernode<T> sn(L, k);
+  gather_below(sn, w, r);
+  par::parallel_for(0, sn.ncols, 16, [&](const par::Range& range) {
+    below_dots(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, r.c);
+  });
+  double* wk = w + 3 * static_cast<size_t>(sn.k1);
+  if (paneled(L, k)) diagonal_backward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk);
+  else diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk);
+}
+
+// A top supernode worth splitting across threads.
+inline bool wide(const int* super, const int* pi, int k) {
+  return static_cast<int64_t>(super[k + 1] - super[k]) * (pi[k + 1] - pi[k]) >= 32768;
+}
+template <class T>
+inline bool wide(const View<T>& L, int k) { return wide(L.super, L.pi, k); }
+
+// The forward and back substitutions of w in place, with the plan's split of the tree (analyze()).
+template <class V>
+void substitute(const Plan& p, const V& v, const V& vb, double* w, double* buffer) {
+  const int32_t tasks = p.tasks;
+  const size_t slice = 3 * static_cast<size_t>(p.top_columns);
+  par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
+    Rows3 scratch(p.max_rows);
+    for (int32_t t = r.begin(); t != r.end(); ++t) {
+      double* top = buffer + t * slice;
+      std::fill_n(top, slice, 0.0);
+      for (int32_t k = p.task_first[t]; k <= p.task_last[t]; ++k)
+        forward(v, k, w, p.task_col_end[t], p.top_index, top, scratch);
+    }
+  });
+  for (int32_t t = 0; t < tasks; ++t) {
+    const double* top = buffer + t * slice;
+    for (int32_t k : p.top)
+      for (int c = v.super[k]; c < v.super[k + 1]; ++c) {
+        const size_t i = 3 * static_cast<size_t>(p.top_index[c]);
+        for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(c) + d] -= top[i + d];
+      }
+  }
+  // The top supernodes see only top rows below them (ancestors of a top supernode are top).
+  Rows3 scratch(p.max_rows);
+  for (int32_t k : p.top) {
+    if (wide(v, k)) forward_wide(v, k, w, scratch);
+    else forward(v, k, w, p.n, p.top_index, nullptr, scratch);
+  }
+  for (auto it = p.top.rbegin(); it != p.top.rend(); ++it) {
+    if (wide(v, *it)) backward_wide(vb, *it, w, scratch);
+    else backward(vb, *it, w, scratch);
+  }
+  par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
+    Rows3 task_scratch(p.max_rows);
+    for (int32_t t = r.begin(); t != r.end(); ++t)
+      for (int32_t k = p.task_last[t]; k >= p.task_first[t]; --k) backward(vb, k, w, task_scratch);
+  });
+}
+
