@@ -65,23 +65,23 @@ inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end
   }
 }
 
-// a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
-// [jbegin, jend). Each sum runs in four lanes (the rows ncols + 4m + lane), added up lane by lane and then
-// the last nsrow - ncols mod 4 rows in order: a fixed order whatever the range, with sums in flight
-// instead of one chain of additions per column (the back substitution's critical path).
-template <class T>
-inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
-                       double* const a[3]) {
+// a[d][j] = sum over the rows i in [i0, i1) of L(i, j) g[d][i] (plus a[d][j] first, with Accumulate),
+// for columns j in [jbegin, jend). Each sum runs in four lanes (the rows i0 + 4m + lane), added up lane by
+// lane and then the last (i1 - i0) mod 4 rows in order: a fixed order whatever the range, with sums in
+// flight instead of one chain of additions per column (the back substitution's critical path).
+template <bool Accumulate, class T>
+inline void row_dots(const T* Lx, int nsrow, int i0, int i1, int jbegin, int jend, const double* const g[3],
+                     double* const a[3]) {
   const double* __restrict g0 = g[0];
   const double* __restrict g1 = g[1];
   const double* __restrict g2 = g[2];
-  const int quad_end = ncols + (nsrow - ncols) / 4 * 4;
+  const int quad_end = i0 + (i1 - i0) / 4 * 4;
   int j = jbegin;
   for (; j + 2 <= jend; j += 2) {
     const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow;
     const T* __restrict c1 = c0 + nsrow;
     V4 x0{}, x1{}, y0{}, y1{}, w0{}, w1{};
-    for (int i = ncols; i < quad_end; i += 4) {
+    for (int i = i0; i < quad_end; i += 4) {
       const V4 l0 = load4(c0 + i), l1 = load4(c1 + i);
       const V4 h0 = load4(g0 + i), h1 = load4(g1 + i), h2 = load4(g2 + i);
       x0 += l0 * h0;
@@ -92,7 +92,12 @@ inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, 
       w1 += l1 * h2;
     }
     double sums[3][2] = {{lane_sum(x0), lane_sum(x1)}, {lane_sum(y0), lane_sum(y1)}, {lane_sum(w0), lane_sum(w1)}};
-    for (int i = quad_end; i < nsrow; ++i) {
+    if (Accumulate)
+      for (int d = 0; d < 3; ++d) {
+        sums[d][0] = a[d][j] + sums[d][0];
+        sums[d][1] = a[d][j + 1] + sums[d][1];
+      }
+    for (int i = quad_end; i < i1; ++i) {
       const double l0 = c0[i], l1 = c1[i];
       sums[0][0] += l0 * g0[i];
       sums[0][1] += l1 * g0[i];
@@ -109,14 +114,19 @@ inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, 
   for (; j < jend; ++j) {
     const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
     V4 x{}, y{}, w{};
-    for (int i = ncols; i < quad_end; i += 4) {
+    for (int i = i0; i < quad_end; i += 4) {
       const V4 l = load4(col + i);
       x += l * load4(g0 + i);
       y += l * load4(g1 + i);
       w += l * load4(g2 + i);
     }
     double a0 = lane_sum(x), a1 = lane_sum(y), a2 = lane_sum(w);
-    for (int i = quad_end; i < nsrow; ++i) {
+    if (Accumulate) {
+      a0 = a[0][j] + a0;
+      a1 = a[1][j] + a1;
+      a2 = a[2][j] + a2;
+    }
+    for (int i = quad_end; i < i1; ++i) {
       const double l = col[i];
       a0 += l * g0[i];
       a1 += l * g1[i];
@@ -126,6 +136,14 @@ inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, 
     a[1][j] = a1;
     a[2][j] = a2;
   }
+}
+
+// a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
+// [jbegin, jend) (row_dots over the rows [ncols, nsrow)).
+template <class T>
+inline void below_dots(const T* Lx, int ncols, int nsrow, int jbegin, int jend, const double* const g[3],
+                       double* const a[3]) {
+  row_dots<false>(Lx, nsrow, ncols, nsrow, jbegin, jend, g, a);
 }
 
 // Row j of a back solve: its three values, less the sums a over the rows after it, times 1 / L(j, j).
@@ -200,23 +218,12 @@ void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, const double* in
 
 template <class T>
 void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* inv, double* const a[3], double* wk) {
+  Rows3 solved(ncols);  // the block's rows solved so far, as three contiguous arrays (for row_dots)
   for (int p1 = ncols; p1 > 0; p1 -= kPanel) {
     const int p0 = std::max(0, p1 - kPanel);
     if (p1 < ncols)
       par::parallel_for(p0, p1, 16, [&](const par::Range& range) {
-        for (int j = range.begin(); j != range.end(); ++j) {
-          const T* col = Lx + static_cast<size_t>(j) * nsrow;
-          double a0 = a[0][j], a1 = a[1][j], a2 = a[2][j];
-          for (int i = ncols - 1; i >= p1; --i) {
-            const double l = col[i];
-            a0 += l * wk[3 * i];
-            a1 += l * wk[3 * i + 1];
-            a2 += l * wk[3 * i + 2];
-          }
-          a[0][j] = a0;
-          a[1][j] = a1;
-          a[2][j] = a2;
-        }
+        row_dots<true>(Lx, nsrow, p1, ncols, range.begin(), range.end(), solved.c, a);
       });
     for (int j = p1 - 1; j >= p0; --j) {
       const T* col = Lx + static_cast<size_t>(j) * nsrow;
@@ -229,6 +236,8 @@ void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* i
       }
       solve_row(inv[j], a0, a1, a2, wk + 3 * j);
     }
+    for (int j = p0; j < p1; ++j)
+      for (int d = 0; d < 3; ++d) solved.c[d][j] = wk[3 * j + d];
   }
 }
 
