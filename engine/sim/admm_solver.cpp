@@ -227,9 +227,9 @@ struct AdmmSolver::Impl {
   }
 
   // Gathers the corner values into rhs3 (free rows): the x-update's right-hand side b, or with
-  // residual_form (into the substitutions' buffer, in the factor's order) its residual b - K x (less the seams' bending force Kb x, which is part of K; the pull
-  // rho mu M x is in both b and K x and cancels); with_force: also returns the RMS force imbalance / load
-  // (else 0).
+  // residual_form (into the substitutions' buffer, in the factor's order) its residual b - K x (less the
+  // seams' bending force Kb x, which is part of K; the pull rho mu M x is in both b and K x and cancels);
+  // with_force: also returns the RMS force imbalance / load (else 0).
   double gather(const SimMesh& m, bool with_force) {
     double* const rhs = residual_form ? substitution.rhs_in_factor_order() : nullptr;
     const double num = par::deterministic_reduce(
@@ -661,7 +661,9 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.shortfall_limit = params_.rounded_shortfall_limit;
     if (s.use_rounded) s.substitution.round_values(s.chol.factor());
   }
-  s.rhs3.resize(n, 3);
+  // The simplicial path's right-hand side; the supernodal one writes into the substitutions' buffer.
+  if (s.residual_form) s.rhs3.resize(0, 3);
+  else s.rhs3.resize(n, 3);
 
   s.x.resize(3 * static_cast<size_t>(s.nv));
   // The face pass writes every corner before the gather reads it: no need to clear them.
