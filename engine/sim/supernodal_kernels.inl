@@ -175,8 +175,10 @@ inline void diagonal_backward(const T* Lx, int ncols, int nsrow, const double* i
 // vertices) hold a third of the top's values: solved in panels of kPanel columns, each panel's triangle
 // on one thread and its update of the rows below it (forward) or the sums it needs from them (backward)
 // on every thread. The forward pass subtracts in the same order as diagonal_forward (ascending columns
-// for every row), so it gives the same bits; the backward pass sums each column's rows from the last
-// up, whatever the panels, so its result does not depend on the thread count either.
+// for every row), so it gives the same bits; the backward pass sums each column's rows above its panel
+// in four lanes (row_dots) and then those within it from the last up: the panels depend on the block's
+// width only, and each column is summed by one thread, so its result does not depend on the thread count
+// either.
 constexpr int kPanel = 128;
 // A wide supernode whose diagonal block is solved in panels.
 template <class T>

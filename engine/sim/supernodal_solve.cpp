@@ -1,9 +1,13 @@
 // Three-column forward and back substitution over a CHOLMOD supernodal factor (supernodal_solve.hpp).
 //
 // Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_, and reversed_,
-//         the same values with the supernodes in reverse order, for the back substitution), b (n x 3), or
-//         w_ as the caller filled it (rhs_in_factor_order())
+//         the same values with the supernodes in reverse order, for the back substitution), the inverse
+//         diagonal (inverse_diagonal_, from the doubles), b (n x 3), or w_ as the caller filled it
+//         (rhs_in_factor_order())
 // Writes: w_ (the permuted right-hand side, solved in place), per subtree its own slice of buffer_, x
+//
+// The kernels (supernodal_kernels.inl) are compiled for the baseline instruction set and for AVX2, chosen
+// at run time; without FMA and with every vector operation lane by lane, the two give the same bits.
 //
 // The supernodes are numbered in postorder, so a subtree of the elimination tree is a contiguous range
 // and every ancestor of it comes later. analyze() splits the tree into subtrees, each at most 1/16 of the
@@ -17,7 +21,8 @@
 //
 // Why the result does not depend on the thread count: the split depends only on the factor's structure,
 // each task does the same arithmetic in the same order wherever it runs, the slices are combined in a
-// fixed order, and a row split across threads or panels gets its sums in the same order either way. (The result differs from CHOLMOD's own solve in the last bits: other summation order.)
+// fixed order, and a row split across threads or panels gets its sums in the same order either way (the
+// result differs from CHOLMOD's own solve in the last bits: another summation order).
 #include "engine/sim/supernodal_solve.hpp"
 
 #include <cholmod.h>
