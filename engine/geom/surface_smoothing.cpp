@@ -1,6 +1,7 @@
 // Taubin smoothing kernel (surface_smoothing.hpp).
 //
 // Reads:  x, y, z, ve_offset/ve_edge, edge_v0/edge_v1, pinned      Writes: x, y, z (whole arrays swapped)
+// (each vertex's neighbours are read off the edges once, into a CSR list of vertex ids)
 //
 // Each pass is a parallel_for in which vertex v reads the positions of the previous pass only and writes
 // only its own slot of the next arrays; its neighbours are summed in CSR order. No element is written by
@@ -16,6 +17,13 @@ namespace plushie {
 void smooth_facets(SimMesh& m, int pairs) {
   const int32_t n = m.num_vertices();
   std::vector<float> next_x(n), next_y(n), next_z(n);
+  // Each vertex's neighbours in CSR order, read once instead of through the edges on every pass (the
+  // 200k star's refinement: 56 passes).
+  std::vector<int32_t> neighbour(m.ve_edge.size());
+  par::parallel_for(0, n, 4096, [&](const par::Range& r) {
+    for (int32_t v = r.begin(); v != r.end(); ++v)
+      for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) neighbour[k] = m.other_end(m.ve_edge[k]);
+  });
   for (int pass = 0; pass < 2 * pairs; ++pass) {
     const float weight = pass % 2 == 0 ? 0.5f : -0.53f;
     par::parallel_for(0, n, 4096, [&](const par::Range& r) {
@@ -23,7 +31,7 @@ void smooth_facets(SimMesh& m, int pairs) {
         float sx = 0, sy = 0, sz = 0;
         const int32_t count = m.ve_offset[v + 1] - m.ve_offset[v];
         for (int32_t k = m.ve_offset[v]; k < m.ve_offset[v + 1]; ++k) {
-          const int32_t w = m.other_end(m.ve_edge[k]);
+          const int32_t w = neighbour[k];
           sx += m.x[w];
           sy += m.y[w];
           sz += m.z[w];

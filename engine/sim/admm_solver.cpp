@@ -415,10 +415,8 @@ struct AdmmSolver::Impl {
       const CholmodGuard guard;
       factorize();
     }
-    if (use_rounded) {
-      substitution.round_values(chol.factor());
-      check_rounded = true;
-    }
+    if (residual_form) substitution.read_values(chol.factor(), use_rounded);
+    if (use_rounded) check_rounded = true;
     face_pass(m, false, true);
     force_residual = gather(m, true);
   }
@@ -628,7 +626,14 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   if (!in_place) s.build_pattern(mesh);
   s.fill_values(mesh);
   const Eigen::SparseMatrix<double>& K = s.K;
-  if (n > 0) {
+  // The factorization depends on the rest shape only, and CHOLMOD runs on one thread (its BLAS is
+  // serial): the first shape's tables and its face pass, which depend on the positions only, run beside
+  // it (the 200k star: 75-290 ms on one thread, hidden behind 0.8-1.0 s). The face pass needs to know
+  // whether the iteration will solve in residual form: the supernodal factor's, checked once it is read.
+  const bool expect_residual_form = n >= params_.supernodal_from;
+  bool residual_form = false;
+  auto factor = [&] {
+    if (n == 0) return;
     const CholmodGuard guard;
     // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology or the
     // pins; a fit step that changes rest lengths needs only the numeric factorization.
@@ -656,59 +661,66 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
     s.use_rounded = s.check_rounded = params_.rounded_factor && s.substitution.ready();
-    s.residual_form = s.substitution.ready();
-    if (s.residual_form) s.place_factor_rows();
+    residual_form = s.substitution.ready();
+    if (residual_form) s.place_factor_rows();
     s.shortfall_limit = params_.rounded_shortfall_limit;
-    if (s.use_rounded) s.substitution.round_values(s.chol.factor());
+    if (residual_form) s.substitution.read_values(s.chol.factor(), s.use_rounded);
+  };
+  auto first_shape = [&] {
+    s.x.resize(3 * static_cast<size_t>(s.nv));
+    // The face pass writes every corner before the gather reads it: no need to clear them.
+    s.rhs_out.resize(9 * static_cast<size_t>(s.nf));
+    s.force_out.resize(9 * static_cast<size_t>(s.nf));
+    s.slot.resize(mesh.vf_face.size());
+    par::parallel_for(0, s.nv, kVertexGrain, [&](const par::Range& r) {
+      for (int32_t v = r.begin(); v != r.end(); ++v) {
+        s.x[3 * v] = mesh.x[v];
+        s.x[3 * v + 1] = mesh.y[v];
+        s.x[3 * v + 2] = mesh.z[v];
+        for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
+          const int32_t f = mesh.vf_face[j];
+          s.slot[j] = 9 * f + 3 * Impl::corner_of(mesh.tri[f], v);
+        }
+      }
+    });
+    const bool keeps_multipliers = warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf);
+    if (keeps_multipliers && u_scale != 1.0) s.scale_multipliers(u_scale);
+    if (!keeps_multipliers) {
+      // Cold start: z = F(x) projected; no stress yet, or the stress carried over a remesh.
+      s.z.resize(6 * static_cast<size_t>(s.nf));
+      s.u.resize(6 * static_cast<size_t>(s.nf));
+      par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
+        for (int32_t f = r.begin(); f != r.end(); ++f) {
+          double f0[3], f1[3];
+          s.deformation(mesh, f, f0, f1);
+          clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
+          double* uf = &s.u[6 * static_cast<size_t>(f)];
+          if (carried.empty()) {
+            std::fill_n(uf, 6, 0.0);
+            continue;
+          }
+          const double* M = &carried[9 * static_cast<size_t>(f)];
+          for (int d = 0; d < 3; ++d) {
+            uf[d] = M[3 * d] * f0[0] + M[3 * d + 1] * f0[1] + M[3 * d + 2] * f0[2];
+            uf[3 + d] = M[3 * d] * f1[0] + M[3 * d + 1] * f1[1] + M[3 * d + 2] * f1[2];
+          }
+          if (u_scale != 1.0)
+            for (int k = 0; k < 6; ++k) uf[k] *= u_scale;
+        }
+      });
+    }
+    s.tri = mesh.tri;
+    s.residual_form = expect_residual_form;
+    s.face_pass(mesh, false, true);
+  };
+  par::beside(factor, first_shape);
+  if (residual_form != expect_residual_form) {  // the factor could not be read: CHOLMOD's solve after all
+    s.residual_form = residual_form;
+    s.face_pass(mesh, false, true);
   }
   // The simplicial path's right-hand side; the supernodal one writes into the substitutions' buffer.
   if (s.residual_form) s.rhs3.resize(0, 3);
   else s.rhs3.resize(n, 3);
-
-  s.x.resize(3 * static_cast<size_t>(s.nv));
-  // The face pass writes every corner before the gather reads it: no need to clear them.
-  s.rhs_out.resize(9 * static_cast<size_t>(s.nf));
-  s.force_out.resize(9 * static_cast<size_t>(s.nf));
-  s.slot.resize(mesh.vf_face.size());
-  par::parallel_for(0, s.nv, kVertexGrain, [&](const par::Range& r) {
-    for (int32_t v = r.begin(); v != r.end(); ++v) {
-      s.x[3 * v] = mesh.x[v];
-      s.x[3 * v + 1] = mesh.y[v];
-      s.x[3 * v + 2] = mesh.z[v];
-      for (int32_t j = mesh.vf_offset[v]; j < mesh.vf_offset[v + 1]; ++j) {
-        const int32_t f = mesh.vf_face[j];
-        s.slot[j] = 9 * f + 3 * Impl::corner_of(mesh.tri[f], v);
-      }
-    }
-  });
-  const bool keeps_multipliers = warm && same_topology && s.z.size() == 6 * static_cast<size_t>(s.nf);
-  if (keeps_multipliers && u_scale != 1.0) s.scale_multipliers(u_scale);
-  if (!keeps_multipliers) {
-    // Cold start: z = F(x) projected; no stress yet, or the stress carried over a remesh.
-    s.z.resize(6 * static_cast<size_t>(s.nf));
-    s.u.resize(6 * static_cast<size_t>(s.nf));
-    par::parallel_for(0, s.nf, kFaceGrain, [&](const par::Range& r) {
-      for (int32_t f = r.begin(); f != r.end(); ++f) {
-        double f0[3], f1[3];
-        s.deformation(mesh, f, f0, f1);
-        clamp_stretch(f0, f1, s.smax, &s.z[6 * static_cast<size_t>(f)], &s.z[6 * static_cast<size_t>(f) + 3]);
-        double* uf = &s.u[6 * static_cast<size_t>(f)];
-        if (carried.empty()) {
-          std::fill_n(uf, 6, 0.0);
-          continue;
-        }
-        const double* M = &carried[9 * static_cast<size_t>(f)];
-        for (int d = 0; d < 3; ++d) {
-          uf[d] = M[3 * d] * f0[0] + M[3 * d + 1] * f0[1] + M[3 * d + 2] * f0[2];
-          uf[3 + d] = M[3 * d] * f1[0] + M[3 * d + 1] * f1[1] + M[3 * d + 2] * f1[2];
-        }
-        if (u_scale != 1.0)
-          for (int k = 0; k < 6; ++k) uf[k] *= u_scale;
-      }
-    });
-  }
-  s.tri = mesh.tri;
-  s.face_pass(mesh, false, true);
   s.force_residual = s.gather(mesh, true);
   s.rho_soft_stretch = 0.0;  // a carried soft penalty is judged against this equilibrium's first check
   status_ = {};

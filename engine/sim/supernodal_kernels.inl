@@ -27,7 +27,8 @@ inline void diagonal_forward(const T* Lx, int ncols, int nsrow, const double* in
 
 // s[d][i - begin] = sum_j L(i, j) z[d][j] over the supernode's columns j, for its rows i in [begin, end)
 // below the diagonal block. Columns four at a time, the same grouping for every row whatever the range.
-template <class T>
+// Trapezoid: column j is zero above row j (an inverted block, begin = 0), which the sums skip.
+template <bool Trapezoid = false, class T>
 inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end, const double* const z[3],
                            double* const s[3]) {
   const int len = end - begin;
@@ -46,7 +47,7 @@ inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end
     const double x0 = z[0][j], x1 = z[0][j + 1], x2 = z[0][j + 2], x3 = z[0][j + 3];
     const double y0 = z[1][j], y1 = z[1][j + 1], y2 = z[1][j + 2], y3 = z[1][j + 3];
     const double w0 = z[2][j], w1 = z[2][j + 1], w2 = z[2][j + 2], w3 = z[2][j + 3];
-    for (int i = 0; i < len; ++i) {
+    for (int i = Trapezoid ? j : 0; i < len; ++i) {
       const double l0 = c0[i], l1 = c1[i], l2 = c2[i], l3 = c3[i];
       s0[i] += (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
       s1[i] += (l0 * y0 + l1 * y1) + (l2 * y2 + l3 * y3);
@@ -56,7 +57,7 @@ inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end
   for (; j < ncols; ++j) {
     const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow + begin;
     const double x0 = z[0][j], y0 = z[1][j], w0 = z[2][j];
-    for (int i = 0; i < len; ++i) {
+    for (int i = Trapezoid ? j : 0; i < len; ++i) {
       const double l0 = c0[i];
       s0[i] += l0 * x0;
       s1[i] += l0 * y0;
@@ -250,9 +251,10 @@ struct Supernode {
   const T* Lx;
   const int* rows;
   const double* inv;
+  bool inverted;  // Lx holds [L11^-1; L21 L11^-1] (inverted_block)
   Supernode(const View<T>& L, int k)
       : k1(L.super[k]), ncols(L.super[k + 1] - L.super[k]), nsrow(L.pi[k + 1] - L.pi[k]), Lx(L.x + L.px[k]),
-        rows(L.s + L.pi[k]), inv(L.inv + L.super[k]) {}
+        rows(L.s + L.pi[k]), inv(L.inv + L.super[k]), inverted(L.inverted && inverted_block(ncols, nsrow)) {}
 };
 
 // The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved, their values also left in the
@@ -275,14 +277,27 @@ inline void gather_below(const Supernode<T>& sn, const double* w, Rows3& r) {
 }
 
 // Forward elimination of supernode k: w's own columns solved, the sums for the rows below subtracted from
-// w (rows at or after col_end added to top[top_index[row]] instead, to subtract later).
+// w (rows at or after col_end added to top[top_index[row]] instead, to subtract later). r has room for
+// twice the rows of any supernode (an inverted block's input beside its products).
 template <class T>
 inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const int32_t* top_index, double* top,
                     Rows3& r) {
   const Supernode<T> sn(L, k);
-  forward_diagonal(sn, w, r);
-  double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
-  below_products(sn.Lx, sn.ncols, sn.nsrow, sn.ncols, sn.nsrow, r.c, s);
+  if (sn.inverted) {
+    // One product with no chain of dependent steps: r's rows [0, nsrow) = F b, with b, the block's rows
+    // of w, in r's rows from nsrow on; F's first ncols rows give the solved rows, the others the updates.
+    double* wk = w + 3 * static_cast<size_t>(sn.k1);
+    double* const b[3] = {r.c[0] + sn.nsrow, r.c[1] + sn.nsrow, r.c[2] + sn.nsrow};
+    for (int j = 0; j < sn.ncols; ++j)
+      for (int d = 0; d < 3; ++d) b[d][j] = wk[3 * j + d];
+    below_products<true>(sn.Lx, sn.ncols, sn.nsrow, 0, sn.nsrow, b, r.c);
+    for (int j = 0; j < sn.ncols; ++j)
+      for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  } else {
+    forward_diagonal(sn, w, r);
+    double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
+    below_products(sn.Lx, sn.ncols, sn.nsrow, sn.ncols, sn.nsrow, r.c, s);
+  }
   // The first row at or after col_end (rows are ascending).
   const int split =
       static_cast<int>(std::lower_bound(sn.rows + sn.ncols, sn.rows + sn.nsrow, col_end) - sn.rows);
@@ -296,6 +311,23 @@ inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const i
 template <class T>
 inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
   const Supernode<T> sn(L, k);
+  if (sn.inverted) {
+    // x = F^T g with g = (the block's rows of w, minus the rows below): one set of dot products, into
+    // r's rows from nsrow on.
+    const double* wk = w + 3 * static_cast<size_t>(sn.k1);
+    for (int j = 0; j < sn.ncols; ++j)
+      for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+    for (int i = sn.ncols; i < sn.nsrow; ++i)
+      for (int d = 0; d < 3; ++d) r.c[d][i] = -w[3 * static_cast<size_t>(sn.rows[i]) + d];
+    double* const x[3] = {r.c[0] + sn.nsrow, r.c[1] + sn.nsrow, r.c[2] + sn.nsrow};
+    // Column j of F is zero above row j: each pair of columns from its first row, rounded down to four.
+    for (int j = 0; j < sn.ncols; j += 2)
+      row_dots<false>(sn.Lx, sn.nsrow, j / 4 * 4, sn.nsrow, j, std::min(j + 2, sn.ncols), r.c, x);
+    double* wout = w + 3 * static_cast<size_t>(sn.k1);
+    for (int j = 0; j < sn.ncols; ++j)
+      for (int d = 0; d < 3; ++d) wout[3 * j + d] = x[d][j];
+    return;
+  }
   gather_below(sn, w, r);
   below_dots(sn.Lx, sn.ncols, sn.nsrow, 0, sn.ncols, r.c, r.c);
   diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, w + 3 * static_cast<size_t>(sn.k1));
@@ -337,7 +369,7 @@ void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
 
 // A top supernode worth splitting across threads.
 inline bool wide(const int* super, const int* pi, int k) {
-  return static_cast<int64_t>(super[k + 1] - super[k]) * (pi[k + 1] - pi[k]) >= 32768;
+  return static_cast<int64_t>(super[k + 1] - super[k]) * (pi[k + 1] - pi[k]) >= kWideValues;
 }
 template <class T>
 inline bool wide(const View<T>& L, int k) { return wide(L.super, L.pi, k); }
@@ -348,7 +380,7 @@ void substitute(const Plan& p, const V& v, const V& vb, double* w, double* buffe
   const int32_t tasks = p.tasks;
   const size_t slice = 3 * static_cast<size_t>(p.top_columns);
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
-    Rows3 scratch(p.max_rows);
+    Rows3 scratch(2 * p.max_rows + 4);
     for (int32_t t = r.begin(); t != r.end(); ++t) {
       double* top = buffer + t * slice;
       std::fill_n(top, slice, 0.0);
@@ -365,7 +397,7 @@ void substitute(const Plan& p, const V& v, const V& vb, double* w, double* buffe
       }
   }
   // The top supernodes see only top rows below them (ancestors of a top supernode are top).
-  Rows3 scratch(p.max_rows);
+  Rows3 scratch(2 * p.max_rows + 4);
   for (int32_t k : p.top) {
     if (wide(v, k)) forward_wide(v, k, w, scratch);
     else forward(v, k, w, p.n, p.top_index, nullptr, scratch);
@@ -375,9 +407,8 @@ void substitute(const Plan& p, const V& v, const V& vb, double* w, double* buffe
     else backward(vb, *it, w, scratch);
   }
   par::parallel_for(0, tasks, 1, [&](const par::Range& r) {
-    Rows3 task_scratch(p.max_rows);
+    Rows3 task_scratch(2 * p.max_rows + 4);
     for (int32_t t = r.begin(); t != r.end(); ++t)
       for (int32_t k = p.task_last[t]; k >= p.task_first[t]; --k) backward(vb, k, w, task_scratch);
   });
 }
-

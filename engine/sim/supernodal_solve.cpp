@@ -1,9 +1,9 @@
 // Three-column forward and back substitution over a CHOLMOD supernodal factor (supernodal_solve.hpp).
 //
-// Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_, and reversed_,
-//         the same values with the supernodes in reverse order, for the back substitution), the inverse
-//         diagonal (inverse_diagonal_, from the doubles), b (n x 3), or w_ as the caller filled it
-//         (rhs_in_factor_order())
+// Reads:  the factor (super, pi, px, s, x, Perm) or its values rounded to float (rounded_, the narrow
+//         supernodes' blocks inverted, and reversed_, the same values with the supernodes in reverse
+//         order, for the back substitution), the inverse diagonal (inverse_diagonal_, from the doubles),
+//         b (n x 3), or w_ as the caller filled it (rhs_in_factor_order())
 // Writes: w_ (the permuted right-hand side, solved in place), per subtree its own slice of buffer_, x
 //
 // The kernels (supernodal_kernels.inl) are compiled for the baseline instruction set and for AVX2, chosen
@@ -52,10 +52,22 @@ struct View {
   const int* s;
   const T* x;
   const double* inv;  // per column: 1 / L(c, c)
-  View(const cholmod_factor* L, const T* values, const double* inverse_diagonal)
+  bool inverted;      // the blocks that inverted_block() selects hold [L11^-1; L21 L11^-1]
+  View(const cholmod_factor* L, const T* values, const double* inverse_diagonal, bool inverted_blocks = false)
       : super(static_cast<const int*>(L->super)), pi(static_cast<const int*>(L->pi)),
-        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(values), inv(inverse_diagonal) {}
+        px(static_cast<const int*>(L->px)), s(static_cast<const int*>(L->s)), x(values), inv(inverse_diagonal),
+        inverted(inverted_blocks) {}
 };
+
+// The supernodes whose rounded copy is stored inverted, F = [L11^-1; L21 L11^-1] in place of [L11; L21]:
+// the forward step is then b -> F b and the backward one g -> F^T g, products with no chain of dependent
+// steps. The narrow ones: they hold most of the subtrees' values, and their diagonal blocks' solves took
+// 40% of the forward pass (the 200k pillow, one thread). Never one split across threads (wide()).
+constexpr int kInvertedColumns = 32;
+constexpr int64_t kWideValues = 32768;  // wide(): a top supernode with this many values or more
+inline bool inverted_block(int ncols, int nsrow) {
+  return ncols <= kInvertedColumns && static_cast<int64_t>(ncols) * nsrow < kWideValues;
+}
 
 // Four doubles in one value: GCC's vector extension, two SSE2 registers on the baseline instruction set
 // and one AVX register where the caller's target has it; every operation acts lane by lane, as on doubles.
@@ -148,9 +160,11 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
   std::vector<int32_t> parent(ns, -1), size(ns, 1);
   std::vector<double> work(ns, 0.0);
   double total = 0.0;
+  inverted_blocks_ = 0;
   for (int k = 0; k < ns; ++k) {
     const int ncols = v.super[k + 1] - v.super[k], nsrow = v.pi[k + 1] - v.pi[k];
     max_rows_ = std::max(max_rows_, nsrow);
+    inverted_blocks_ += inverted_block(ncols, nsrow);
     work[k] += static_cast<double>(ncols) * nsrow;
     total += static_cast<double>(ncols) * nsrow;
     if (nsrow > ncols) {
@@ -228,6 +242,7 @@ bool SupernodalSolve::analyze(const cholmod_factor* L) {
 }
 
 void SupernodalSolve::solve(const cholmod_factor* L, const double* b, double* x) {
+  invert_diagonal(L);
   permute_in(L, b);
   solve_in_place(L, false);
   permute_out(L, x);
@@ -261,14 +276,13 @@ void SupernodalSolve::permute_out(const cholmod_factor* L, double* x) const {
 
 void SupernodalSolve::solve_in_place(const cholmod_factor* L, bool rounded) {
   if (!rounded) {
-    invert_diagonal(L);
     const View<double> v(L, static_cast<const double*>(L->x), inverse_diagonal_.data());
     substitute(v, v);
     return;
   }
-  View<float> back(L, reversed_.data(), inverse_diagonal_.data());
+  View<float> back(L, reversed_.data(), inverse_diagonal_.data(), true);
   back.px = reversed_px_.data();
-  substitute(View<float>(L, rounded_.data(), inverse_diagonal_.data()), back);
+  substitute(View<float>(L, rounded_.data(), inverse_diagonal_.data(), true), back);
 }
 
 void SupernodalSolve::invert_diagonal(const cholmod_factor* L) {
@@ -284,14 +298,46 @@ void SupernodalSolve::invert_diagonal(const cholmod_factor* L) {
   });
 }
 
-void SupernodalSolve::round_values(const cholmod_factor* L) {
+void SupernodalSolve::read_values(const cholmod_factor* L, bool rounded) {
   invert_diagonal(L);
-  const double* lx = static_cast<const double*>(L->x);
+  if (rounded) round_values(L);
+}
+
+void SupernodalSolve::round_values(const cholmod_factor* L) {
+  const View<double> v(L, static_cast<const double*>(L->x), nullptr);
   rounded_.resize(L->xsize);
-  par::parallel_for(0, static_cast<int32_t>((L->xsize + 65535) / 65536), 1, [&](const par::Range& r) {
-    for (int32_t c = r.begin(); c != r.end(); ++c)
-      for (size_t i = 65536 * static_cast<size_t>(c); i < std::min<size_t>(L->xsize, 65536 * (c + size_t{1})); ++i)
-        rounded_[i] = static_cast<float>(lx[i]);
+  par::parallel_for(0, static_cast<int32_t>(L->nsuper), 64, [&](const par::Range& r) {
+    std::vector<double> g;
+    for (int32_t k = r.begin(); k != r.end(); ++k) {
+      const int ncols = v.super[k + 1] - v.super[k], nsrow = v.pi[k + 1] - v.pi[k];
+      const double* B = v.x + v.px[k];
+      float* out = rounded_.data() + v.px[k];
+      if (!inverted_block(ncols, nsrow)) {
+        for (size_t i = 0; i < static_cast<size_t>(ncols) * nsrow; ++i) out[i] = static_cast<float>(B[i]);
+        continue;
+      }
+      // G = L11^-1 (lower triangular, column-major), then F = [G; L21 G], its upper triangle zero.
+      g.assign(static_cast<size_t>(ncols) * ncols, 0.0);
+      for (int c = 0; c < ncols; ++c) {
+        double* gc = g.data() + static_cast<size_t>(c) * ncols;
+        gc[c] = 1.0 / B[static_cast<size_t>(c) * nsrow + c];
+        for (int i = c + 1; i < ncols; ++i) {
+          double sum = 0.0;
+          for (int l = c; l < i; ++l) sum += B[static_cast<size_t>(l) * nsrow + i] * gc[l];
+          gc[i] = -sum / B[static_cast<size_t>(i) * nsrow + i];
+        }
+      }
+      for (int j = 0; j < ncols; ++j) {
+        const double* gj = g.data() + static_cast<size_t>(j) * ncols;
+        float* fj = out + static_cast<size_t>(j) * nsrow;
+        for (int i = 0; i < ncols; ++i) fj[i] = static_cast<float>(gj[i]);
+        for (int i = ncols; i < nsrow; ++i) {
+          double sum = 0.0;
+          for (int l = j; l < ncols; ++l) sum += B[static_cast<size_t>(l) * nsrow + i] * gj[l];
+          fj[i] = static_cast<float>(sum);
+        }
+      }
+    }
   });
   // The back substitution's copy: the supernodes last to first, so that it reads ascending addresses,
   // the direction the hardware prefetcher follows (the 200k pillow's subtrees: 6.3-6.4 ms instead of

@@ -21,21 +21,23 @@ class SupernodalSolve {
   // solve() must not be used.
   bool analyze(const cholmod_factor_struct* factor);
   bool ready() const { return ready_; }
-  // x = A^-1 b with A = P^T L L^T P, using the factor's current numeric values; b and x are n x 3, column
-  // major with leading dimension n (Eigen's MatrixXd). x may not alias b.
-  void solve(const cholmod_factor_struct* factor, const double* b, double* x);
-
-  // The same with the factor's values rounded to float (half the memory traffic): round_values() after
-  // each numeric factorization, then solve_rounded(). Its solution is that of a matrix within float
-  // rounding of A: a caller that needs A's own solution refines it (AdmmSolver solves for the correction
-  // of its last iterate, which makes the error vanish at the fixed point).
-  void round_values(const cholmod_factor_struct* factor);
-  void solve_rounded(const cholmod_factor_struct* factor, const double* b, double* x);
-  // The same without the two permuted copies: the caller writes the right-hand side straight into this
-  // buffer in the factor's order (row k of the three columns at 3k, 3k + 1, 3k + 2; k = Perm^-1 of its
-  // row), solve_in_place() solves it there, and the caller reads the solution from it the same way.
+  // After each numeric factorization, before solve_in_place(): reads what the substitutions use of the
+  // factor's values (1 / its diagonal; with rounded, also its values rounded to float, half the memory
+  // traffic, the narrow supernodes' blocks inverted). A rounded solve's solution is that of a matrix
+  // within float rounding of A: a caller that needs A's own solution refines it (AdmmSolver solves for
+  // the correction of its last iterate, which makes the error vanish at the fixed point).
+  void read_values(const cholmod_factor_struct* factor, bool rounded);
+  // The caller writes the right-hand side straight into this buffer in the factor's order (row k of the
+  // three columns at 3k, 3k + 1, 3k + 2; k = Perm^-1 of its row), solve_in_place() solves it there with
+  // the doubles or (read_values(factor, true) before) the rounded values, and the caller reads the
+  // solution from it the same way.
   double* rhs_in_factor_order() { return w_.data(); }
   void solve_in_place(const cholmod_factor_struct* factor, bool rounded);
+  // x = A^-1 b with A = P^T L L^T P, through permuted copies (for tests): solve() reads the factor's
+  // values itself, solve_rounded() needs read_values(factor, true) first. b and x are n x 3, column major
+  // with leading dimension n (Eigen's MatrixXd); x may not alias b.
+  void solve(const cholmod_factor_struct* factor, const double* b, double* x);
+  void solve_rounded(const cholmod_factor_struct* factor, const double* b, double* x);
   // The kernels compiled for AVX2 where the processor has it (the default), else for the baseline
   // instruction set: the same bits either way.
   void set_wide_lanes(bool on);
@@ -46,6 +48,7 @@ class SupernodalSolve {
   double top_fraction() const { return top_fraction_; }  // share of the factor's entries outside the subtrees
   int32_t wide_top() const { return wide_top_; }          // top supernodes large enough to split across threads
   int32_t paneled_top() const { return paneled_top_; }    // ... whose diagonal blocks are solved in panels
+  int32_t inverted_blocks() const { return inverted_blocks_; }  // supernodes stored inverted when rounded
 
  private:
   bool ready_ = false;
@@ -58,15 +61,17 @@ class SupernodalSolve {
   int32_t top_columns_ = 0;
   int32_t wide_top_ = 0;
   int32_t paneled_top_ = 0;
+  int32_t inverted_blocks_ = 0;
   double top_fraction_ = 0.0;
   std::vector<double> w_;                        // n x 3, row-major (x, y, z of one row together)
   int32_t max_rows_ = 0;                         // the most rows of one supernode
   std::vector<double> buffer_;                   // per subtree: its updates of the top columns (top_columns_ x 3)
-  HugeVector<float> rounded_;                    // the factor's values as float (round_values)
+  HugeVector<float> rounded_;                    // the factor's values as float (read_values)
   HugeVector<float> reversed_;                   // the same, the supernodes in reverse order (back substitution)
   std::vector<int> reversed_px_;                 // per supernode: its first value in reversed_
   std::vector<double> inverse_diagonal_;         // per column: 1 / L(c, c), from the double values
   void invert_diagonal(const cholmod_factor_struct* factor);
+  void round_values(const cholmod_factor_struct* factor);
   void permute_in(const cholmod_factor_struct* factor, const double* b);
   void permute_out(const cholmod_factor_struct* factor, double* x) const;
   template <class View>

@@ -60,6 +60,7 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     if (edge < 1.0) CHECK(sub.subtrees() >= 8);
     if (edge < 0.3) CHECK(sub.wide_top() >= 1);
     if (edge < 0.3) CHECK(sub.paneled_top() >= 1);
+    if (edge < 1.0) CHECK(sub.inverted_blocks() >= 100);
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> uni(-1.0, 1.0);
     Eigen::MatrixXd b(K.rows(), 3);
@@ -74,9 +75,9 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     CHECK((x1 - reference).norm() < 1e-10 * reference.norm());
     CHECK((K * x1 - b).norm() < 1e-9 * b.norm());
     CHECK(x1 == x2);
-    // The factor's values rounded to float: a solution within float rounding (not the doubles' one), and
-    // one step of refinement with it gains two digits or more.
-    sub.round_values(chol.factor());
+    // The factor's values rounded to float, the narrow supernodes' blocks inverted: a solution within
+    // float rounding (not the doubles' one), and one step of refinement with it gains two digits or more.
+    sub.read_values(chol.factor(), true);
     Eigen::MatrixXd r1(K.rows(), 3), r2(K.rows(), 3);
     tbb::task_arena(1).execute([&] { sub.solve_rounded(chol.factor(), b.data(), r1.data()); });
     tbb::task_arena(2).execute([&] { sub.solve_rounded(chol.factor(), b.data(), r2.data()); });
@@ -94,7 +95,7 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
       narrow.set_wide_lanes(false);
       REQUIRE(!narrow.wide_lanes());
       REQUIRE(narrow.analyze(chol.factor()));
-      narrow.round_values(chol.factor());
+      narrow.read_values(chol.factor(), true);
       Eigen::MatrixXd xn(K.rows(), 3), rn(K.rows(), 3);
       narrow.solve(chol.factor(), b.data(), xn.data());
       narrow.solve_rounded(chol.factor(), b.data(), rn.data());
