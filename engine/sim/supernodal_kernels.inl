@@ -219,14 +219,15 @@ void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, const double* in
   }
 }
 
+// solved: room for the block's rows solved so far, as three contiguous arrays (for row_dots).
 template <class T>
-void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* inv, double* const a[3], double* wk) {
-  Rows3 solved(ncols);  // the block's rows solved so far, as three contiguous arrays (for row_dots)
+void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* inv, double* const a[3], double* wk,
+                              double* const solved[3]) {
   for (int p1 = ncols; p1 > 0; p1 -= kPanel) {
     const int p0 = std::max(0, p1 - kPanel);
     if (p1 < ncols)
       par::parallel_for(p0, p1, 16, [&](const par::Range& range) {
-        row_dots<true>(Lx, nsrow, p1, ncols, range.begin(), range.end(), solved.c, a);
+        row_dots<true>(Lx, nsrow, p1, ncols, range.begin(), range.end(), solved, a);
       });
     for (int j = p1 - 1; j >= p0; --j) {
       const T* col = Lx + static_cast<size_t>(j) * nsrow;
@@ -240,7 +241,7 @@ void diagonal_backward_panels(const T* Lx, int ncols, int nsrow, const double* i
       solve_row(inv[j], a0, a1, a2, wk + 3 * j);
     }
     for (int j = p0; j < p1; ++j)
-      for (int d = 0; d < 3; ++d) solved.c[d][j] = wk[3 * j + d];
+      for (int d = 0; d < 3; ++d) solved[d][j] = wk[3 * j + d];
   }
 }
 
@@ -363,8 +364,12 @@ void backward_wide(const View<T>& L, int k, double* w, Rows3& r) {
     below_dots(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, r.c);
   });
   double* wk = w + 3 * static_cast<size_t>(sn.k1);
-  if (paneled(L, k)) diagonal_backward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk);
-  else diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk);
+  if (paneled(L, k)) {
+    double* const solved[3] = {r.c[0] + sn.nsrow, r.c[1] + sn.nsrow, r.c[2] + sn.nsrow};  // r's second half
+    diagonal_backward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk, solved);
+  } else {
+    diagonal_backward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c, wk);
+  }
 }
 
 // A top supernode worth splitting across threads.
