@@ -633,30 +633,37 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   const bool expect_residual_form = n >= params_.supernodal_from;
   bool residual_form = false;
   auto factor = [&] {
-    if (n == 0) return;
-    const CholmodGuard guard;
-    // The sparsity pattern (and so the fill-reducing ordering) changes only with the topology or the
-    // pins; a fit step that changes rest lengths needs only the numeric factorization.
-    bool analyzed = false;
-    if (!in_place) {
-      std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
-      std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
-      analyzed = outer != s.analyzed_outer || inner != s.analyzed_inner;
-      if (analyzed) {
-        // AMD alone: CHOLMOD's default also tries METIS when AMD's fill looks high, which at 200k
-        // vertices costs 1.2 s more than it saves.
-        s.chol.cholmod().nmethods = 1;
-        s.chol.cholmod().method[0].ordering = CHOLMOD_AMD;
-        // A small matrix's supernodes are too small for BLAS calls and threads to pay: the simplicial
-        // factor and CHOLMOD's own solve (2k vertices: the factorization 2 ms instead of 5, the whole
-        // stuffed shape 31 ms instead of 39; no gain at 20k).
-        s.chol.cholmod().supernodal = n < params_.supernodal_from ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
-        s.chol.analyzePattern(K);
-        s.analyzed_outer = std::move(outer);
-        s.analyzed_inner = std::move(inner);
-      }
+    if (n == 0) {  // everything pinned: nothing to factor or solve
+      s.use_rounded = s.check_rounded = false;
+      return;
     }
-    s.factorize();
+    // CHOLMOD's calls, under its lock (reading the factor afterwards needs none). The sparsity pattern
+    // (and so the fill-reducing ordering) changes only with the topology or the pins; a fit step that
+    // changes rest lengths needs only the numeric factorization.
+    const bool analyzed = [&] {
+      const CholmodGuard guard;
+      bool fresh = false;
+      if (!in_place) {
+        std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
+        std::vector<int> inner(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+        fresh = outer != s.analyzed_outer || inner != s.analyzed_inner;
+        if (fresh) {
+          // AMD alone: CHOLMOD's default also tries METIS when AMD's fill looks high, which at 200k
+          // vertices costs 1.2 s more than it saves.
+          s.chol.cholmod().nmethods = 1;
+          s.chol.cholmod().method[0].ordering = CHOLMOD_AMD;
+          // A small matrix's supernodes are too small for BLAS calls and threads to pay: the simplicial
+          // factor and CHOLMOD's own solve (2k vertices: the factorization 2 ms instead of 5, the whole
+          // stuffed shape 31 ms instead of 39; no gain at 20k).
+          s.chol.cholmod().supernodal = n < params_.supernodal_from ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
+          s.chol.analyzePattern(K);
+          s.analyzed_outer = std::move(outer);
+          s.analyzed_inner = std::move(inner);
+        }
+      }
+      s.factorize();
+      return fresh;
+    }();
     // The numeric factorization keeps the supernodal structure; read it once per analysis (the
     // numeric values exist only after the first factorization).
     if (analyzed || !s.substitution.ready()) s.substitution.analyze(s.chol.factor());
@@ -714,7 +721,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.face_pass(mesh, false, true);
   };
   par::beside(factor, first_shape);
-  if (residual_form != expect_residual_form) {  // the factor could not be read: CHOLMOD's solve after all
+  if (residual_form != expect_residual_form) {  // no factor, or one that could not be read: CHOLMOD's solve
     s.residual_form = residual_form;
     s.face_pass(mesh, false, true);
   }

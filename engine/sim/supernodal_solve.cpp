@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <queue>
 
 #include "engine/core/parallel.hpp"
@@ -88,13 +89,15 @@ __attribute__((always_inline)) inline V4 load4(const float* p) {
 __attribute__((always_inline)) inline double lane_sum(V4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // One supernode's right-hand sides as three contiguous arrays (x, y, z): the inner loops then run over
-// contiguous memory (and vectorize) instead of over scattered rows of w.
+// contiguous memory (and vectorize) instead of over scattered rows of w. Not cleared: every kernel
+// writes the entries it reads (a substitution makes one per subtree task and pass, 75 KB each at 200k).
 struct Rows3 {
-  std::vector<double> store;
+  std::unique_ptr<double[]> store;
   double* c[3] = {nullptr, nullptr, nullptr};
-  explicit Rows3(int n) : store(3 * static_cast<size_t>(std::max(n, 1))) {
-    const size_t m = store.size() / 3;
-    c[0] = store.data();
+  explicit Rows3(int n) {
+    const size_t m = static_cast<size_t>(std::max(n, 1));
+    store.reset(new double[3 * m]);
+    c[0] = store.get();
     c[1] = c[0] + m;
     c[2] = c[1] + m;
   }

@@ -24,8 +24,10 @@ class SupernodalSolve {
   // After each numeric factorization, before solve_in_place(): reads what the substitutions use of the
   // factor's values (1 / its diagonal; with rounded, also its values rounded to float, half the memory
   // traffic, the narrow supernodes' blocks inverted). A rounded solve's solution is that of a matrix
-  // within float rounding of A: a caller that needs A's own solution refines it (AdmmSolver solves for
-  // the correction of its last iterate, which makes the error vanish at the fixed point).
+  // near A (within float rounding of its values, or of the inverted blocks' L11^-1 and L21 L11^-1): a
+  // caller that needs A's own solution refines it (AdmmSolver solves for the correction of its last
+  // iterate, which makes the error vanish at the fixed point, and checks how far the first one falls
+  // short).
   void read_values(const cholmod_factor_struct* factor, bool rounded);
   // The caller writes the right-hand side straight into this buffer in the factor's order (row k of the
   // three columns at 3k, 3k + 1, 3k + 2; k = Perm^-1 of its row), solve_in_place() solves it there with
