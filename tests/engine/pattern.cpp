@@ -27,6 +27,108 @@ TEST_CASE("the mesher covers the region at the requested size") {
   CHECK(longest <= 0.5 * 1.01);
 }
 
+namespace {
+// A five-pointed star (counter-clockwise), points about `spacing` apart: concave, with narrowing arms.
+Polyline2 star_outline(double outer, double inner, double spacing) {
+  Polyline2 corners;
+  for (int k = 0; k < 10; ++k) {
+    const double a = M_PI / 2 + k * M_PI / 5, r = k % 2 ? inner : outer;
+    corners.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return resample_closed(corners, spacing);
+}
+
+double smallest_angle_deg(const PlanarMesh& m) {
+  double least = 180;
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d a = m.vertices[t[(k + 1) % 3]] - m.vertices[t[k]], b = m.vertices[t[(k + 2) % 3]] - m.vertices[t[k]];
+      least = std::min(least, std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0)) * 180 / M_PI);
+    }
+  return least;
+}
+}  // namespace
+
+TEST_CASE("dart throwing fills a region with spaced points clear of its outline, the same on every run") {
+  const Polyline2 outline = star_outline(6.0, 2.5, 0.2);
+  REQUIRE(signed_area(outline) > 0);
+  const double r = 0.1, clearance = 0.15;
+  const std::vector<Eigen::Vector2d> seeds = poisson_disk_fill(outline, r, clearance);
+  // As many as a packing near Bridson's: a hexagonal packing at spacing r has 2 / (sqrt(3) r^2) per unit
+  // area, a maximal random one about 0.7 of that, and the band along the outline holds none.
+  const double packing = 2.0 * signed_area(outline) / (std::sqrt(3.0) * r * r);
+  CHECK(seeds.size() > 0.4 * packing);
+  CHECK(seeds.size() < 0.9 * packing);
+  size_t outside = 0, crowded = 0, near_outline = 0;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    if (!point_in_polygon(seeds[i], outline)) ++outside;
+    for (size_t j = i + 1; j < seeds.size(); ++j)
+      if ((seeds[i] - seeds[j]).norm() < r) ++crowded;
+    for (const auto& p : outline)
+      if ((seeds[i] - p).norm() < clearance) ++near_outline;
+  }
+  CHECK(outside == 0);
+  CHECK(crowded == 0);
+  CHECK(near_outline == 0);
+  CHECK(poisson_disk_fill(outline, r, clearance) == seeds);
+  // No gap left where a disc of 2 r would fit clear of everything: sampled on a fine grid.
+  size_t gaps = 0;
+  for (double y = -6; y <= 6; y += 0.05)
+    for (double x = -6; x <= 6; x += 0.05) {
+      const Eigen::Vector2d p(x, y);
+      if (!point_in_polygon(p, outline) || distance_to_polygon(p, outline) < clearance + 2 * r) continue;
+      bool covered = false;
+      for (const auto& q : seeds) covered = covered || (q - p).norm() < 2 * r;
+      if (!covered) ++gaps;
+    }
+  CHECK(gaps == 0);
+  // An outline of four far-apart corners (a dart, slanted edges): the seeds stay inside along its long
+  // edges too.
+  const Polyline2 dart{{0, 0}, {5, 0.5}, {1.5, 1.5}, {0.5, 5}};
+  const std::vector<Eigen::Vector2d> in_dart = poisson_disk_fill(dart, r, clearance);
+  CHECK(in_dart.size() > 0.4 * 2.0 * signed_area(dart) / (std::sqrt(3.0) * r * r));
+  CHECK(std::all_of(in_dart.begin(), in_dart.end(), [&](const auto& p) { return point_in_polygon(p, dart); }));
+  // A grid too large for its budget, or arguments that make no sense: nothing.
+  CHECK(poisson_disk_fill(outline, r, clearance, 1000).empty());
+  CHECK(poisson_disk_fill(outline, r, 0.5 * r).empty());
+  CHECK(poisson_disk_fill(outline, 0.0, clearance).empty());
+}
+
+TEST_CASE("a large region is seeded before refinement and meshed to the same bounds") {
+  const double h = 0.1;
+  const Polyline2 outline = star_outline(12.0, 6.0, h);
+  CHECK(mesher_seeds(test::circle(5.0, 80), 0.5).empty());  // small: CGAL's refinement alone
+  const std::vector<Eigen::Vector2d> seeds = mesher_seeds(outline, h);
+  REQUIRE(seeds.size() > 10000);
+  const PlanarMesh m = mesh_polygon(outline, h);
+  // The seeds and the outline's points are all mesh vertices.
+  auto key = [](const Eigen::Vector2d& p) { return std::pair{p.x(), p.y()}; };
+  std::vector<std::pair<double, double>> have;
+  for (const auto& p : m.vertices) have.push_back(key(p));
+  std::sort(have.begin(), have.end());
+  auto kept = [&](const std::vector<Eigen::Vector2d>& pts) {
+    return std::all_of(pts.begin(), pts.end(), [&](const auto& p) { return std::binary_search(have.begin(), have.end(), key(p)); });
+  };
+  CHECK(kept(seeds));
+  CHECK(kept(outline));
+  double area = 0, longest = 0;
+  for (const auto& t : m.triangles) {
+    const double a = triangle_area(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
+    CHECK(a > 0);
+    area += a;
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (m.vertices[t[k]] - m.vertices[t[(k + 1) % 3]]).norm());
+  }
+  CHECK(area == doctest::Approx(signed_area(outline)).epsilon(1e-9));
+  CHECK(longest <= h * 1.01);
+  // CGAL's shape bound is 20.7 degrees away from the outline's corners (refinement alone: 18.1 here).
+  CHECK(smallest_angle_deg(m) > 18.0);
+  // About as many vertices as refinement alone makes: its edges come out shorter than the bound, 2.20 x
+  // the count of an equilateral mesh at h here (53,811 vertices), seeded 1.6% more.
+  const double equilateral = 2.0 * signed_area(outline) / (std::sqrt(3.0) * h * h);
+  CHECK(m.vertices.size() > 2.1 * equilateral);
+  CHECK(m.vertices.size() < 2.35 * equilateral);
+}
+
 TEST_CASE("the mesher's vertex order follows the plane, and reordering keeps the mesh") {
   PlanarMesh m = mesh_polygon(test::circle(5.0, 80), 0.2);
   const int32_t n = static_cast<int32_t>(m.vertices.size());
