@@ -27,6 +27,7 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predi
 using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
 // A region expected to need more vertices than this is seeded before CGAL refines it (poisson_disk_fill).
 constexpr double kSeededFrom = 20000;
+constexpr double kSeededUpTo = 1e6;
 // The seeds' spacing over the edge bound: Bridson's candidates lie between r and 2 r from the point they
 // grow from, so the edges to it stay within the bound. Refinement fills the gaps the dart throwing leaves.
 constexpr double kSeedSpacing = 0.5;
@@ -156,12 +157,14 @@ std::vector<Eigen::Vector2d> poisson_disk_fill(const std::vector<Eigen::Vector2d
   return seeds;
 }
 
-std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& outline, double max_edge) {
+std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& outline, double max_edge, size_t max_vertices) {
   if (outline.size() < 3 || !(max_edge > 0)) return {};
   const double expected = 2.0 * std::abs(signed_area(outline)) / (std::sqrt(3.0) * max_edge * max_edge);
-  if (!(expected > kSeededFrom)) return {};
+  // A mesh over its budget (the mesher makes about 2.2 x this count) is refused by the refinement, as
+  // without seeds; one over kSeededUpTo is not seeded, which bounds the grid's memory.
+  if (!(expected > kSeededFrom) || expected > kSeededUpTo || 2.0 * expected > static_cast<double>(max_vertices)) return {};
   return poisson_disk_fill(outline, kSeedSpacing * max_edge, kSeedClearance * max_edge,
-                           static_cast<size_t>(64.0 * expected) + 4096);
+                           static_cast<size_t>(32.0 * expected) + 4096);
 }
 
 PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_edge, size_t max_vertices) {
@@ -177,7 +180,7 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
   // CGAL's refinement inserts its points one at a time (a 90k-vertex patch: 0.95 s); well-spaced seeds
   // go in as one spatially sorted batch, and the refinement only fills their gaps (0.3 s in all).
   {
-    const std::vector<Eigen::Vector2d> seeds = mesher_seeds(outline, max_edge);
+    const std::vector<Eigen::Vector2d> seeds = mesher_seeds(outline, max_edge, max_vertices);
     std::vector<K::Point_2> points;
     points.reserve(seeds.size());
     for (const auto& p : seeds) points.emplace_back(p.x(), p.y());

@@ -33,9 +33,10 @@ std::vector<Eigen::Vector2d> poisson_disk_fill(const std::vector<Eigen::Vector2d
                                                size_t max_cells = SIZE_MAX);
 
 // The seeds mesh_polygon inserts before refining: poisson_disk_fill at half the edge bound, 0.72 of it
-// clear of the outline's points, when the region expects more than 20k vertices (2 A / (sqrt(3) h^2));
-// empty for a smaller one.
-std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& outline, double max_edge);
+// clear of the outline's points, when the region expects more than 20k vertices (2 A / (sqrt(3) h^2))
+// and at most 1M, and twice that fits in `max_vertices`; empty otherwise.
+std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& outline, double max_edge,
+                                          size_t max_vertices = SIZE_MAX);
 
 // Renumbers the vertices along a Hilbert curve over the plane and sorts the triangles by their first
 // vertex in that order, so that the solver's per-vertex and per-face passes read memory nearly in order.

@@ -611,7 +611,9 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // or mapped onto a new mesh) are rescaled to this reset's rho, so that the stress stays.
   if (!warm) s.rho_soft_failed = false;
   const double last_factor = s.rho_factor;
-  const bool large = n >= params_.supernodal_from && params_.rho_soft > 0 && params_.rho_soft < 1;
+  // A matrix this large gets CHOLMOD's supernodal factor, which the substitutions read (residual form).
+  const bool supernodal = n >= params_.supernodal_from;
+  const bool large = supernodal && params_.rho_soft > 0 && params_.rho_soft < 1;
   if (!(warm && !s.rho_soft_failed && large)) s.rho_factor = 1.0;
   else if (!same_topology) s.rho_factor = s.stress_lagged ? params_.rho_soft : 1.0;
   s.stress_lagged = s.rho_factor != 1.0;  // a carried softer rho: this cloth lags
@@ -630,7 +632,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // serial): the first shape's tables and its face pass, which depend on the positions only, run beside
   // it (the 200k star: 75-290 ms on one thread, hidden behind 0.8-1.0 s). The face pass needs to know
   // whether the iteration will solve in residual form: the supernodal factor's, checked once it is read.
-  const bool expect_residual_form = n >= params_.supernodal_from;
+  const bool expect_residual_form = supernodal;
   bool residual_form = false;
   auto factor = [&] {
     if (n == 0) {  // everything pinned: nothing to factor or solve
@@ -655,7 +657,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
           // A small matrix's supernodes are too small for BLAS calls and threads to pay: the simplicial
           // factor and CHOLMOD's own solve (2k vertices: the factorization 2 ms instead of 5, the whole
           // stuffed shape 31 ms instead of 39; no gain at 20k).
-          s.chol.cholmod().supernodal = n < params_.supernodal_from ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
+          s.chol.cholmod().supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
           s.chol.analyzePattern(K);
           s.analyzed_outer = std::move(outer);
           s.analyzed_inner = std::move(inner);

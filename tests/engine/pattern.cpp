@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "engine/core/model.hpp"
 #include "engine/geom/laplacian.hpp"
@@ -100,6 +101,9 @@ TEST_CASE("a large region is seeded before refinement and meshed to the same bou
   CHECK(mesher_seeds(test::circle(5.0, 80), 0.5).empty());  // small: CGAL's refinement alone
   const std::vector<Eigen::Vector2d> seeds = mesher_seeds(outline, h);
   REQUIRE(seeds.size() > 10000);
+  // Over the vertex budget: no seeds, and the refinement refuses the region as it did without them.
+  CHECK(mesher_seeds(outline, h, 20000).empty());
+  CHECK_THROWS_AS(mesh_polygon(outline, h, 20000), std::length_error);
   const PlanarMesh m = mesh_polygon(outline, h);
   // The seeds and the outline's points are all mesh vertices.
   auto key = [](const Eigen::Vector2d& p) { return std::pair{p.x(), p.y()}; };
