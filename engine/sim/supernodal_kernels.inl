@@ -346,11 +346,13 @@ void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
   else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
   for (int j = 0; j < sn.ncols; ++j)
     for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  // Each block's sums in r's second half, at its own rows' offsets (disjoint, and past the solved rows).
   par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
-    Rows3 sums(static_cast<int>(range.size()));
-    below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums.c);
+    const size_t at = static_cast<size_t>(sn.nsrow) + range.begin();
+    double* const sums[3] = {r.c[0] + at, r.c[1] + at, r.c[2] + at};
+    below_products(sn.Lx, sn.ncols, sn.nsrow, range.begin(), range.end(), r.c, sums);
     for (int i = range.begin(); i != range.end(); ++i)
-      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= sums.c[d][i - range.begin()];
+      for (int d = 0; d < 3; ++d) w[3 * static_cast<size_t>(sn.rows[i]) + d] -= sums[d][i - range.begin()];
   });
 }
 
