@@ -319,11 +319,14 @@ void SupernodalSolve::round_values(const cholmod_factor* L) {
         for (size_t i = 0; i < static_cast<size_t>(ncols) * nsrow; ++i) out[i] = static_cast<float>(B[i]);
         continue;
       }
-      // G = L11^-1 (lower triangular, column-major), then F = [G; L21 G], its upper triangle zero.
+      // G = L11^-1 (lower triangular, column-major), then F = [G; L21 G], its upper triangle zero. Its
+      // diagonal is the inverse diagonal; below it a division rounds once where a product with the
+      // reciprocal would round twice.
       g.assign(static_cast<size_t>(ncols) * ncols, 0.0);
+      const double* inverse = inverse_diagonal_.data() + v.super[k];
       for (int c = 0; c < ncols; ++c) {
         double* gc = g.data() + static_cast<size_t>(c) * ncols;
-        gc[c] = 1.0 / B[static_cast<size_t>(c) * nsrow + c];
+        gc[c] = inverse[c];
         for (int i = c + 1; i < ncols; ++i) {
           double sum = 0.0;
           for (int l = c; l < i; ++l) sum += B[static_cast<size_t>(l) * nsrow + i] * gc[l];

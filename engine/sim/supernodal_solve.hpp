@@ -73,7 +73,7 @@ class SupernodalSolve {
   std::vector<int> reversed_px_;                 // per supernode: its first value in reversed_
   std::vector<double> inverse_diagonal_;         // per column: 1 / L(c, c), from the double values
   void invert_diagonal(const cholmod_factor_struct* factor);
-  void round_values(const cholmod_factor_struct* factor);
+  void round_values(const cholmod_factor_struct* factor);  // reads inverse_diagonal_: after invert_diagonal
   void permute_in(const cholmod_factor_struct* factor, const double* b);
   void permute_out(const cholmod_factor_struct* factor, double* x) const;
   template <class View>
