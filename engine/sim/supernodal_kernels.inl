@@ -70,73 +70,49 @@ inline void below_products(const T* Lx, int ncols, int nsrow, int begin, int end
 // for columns j in [jbegin, jend). Each sum runs in four lanes (the rows i0 + 4m + lane), added up lane by
 // lane and then the last (i1 - i0) mod 4 rows in order: a fixed order whatever the range, with sums in
 // flight instead of one chain of additions per column (the back substitution's critical path).
+// row_dots for the C columns from j on (C = 2, or 1 for an odd count's last): the same sums in the same
+// order for each column either way.
+template <int C, bool Accumulate, class T>
+inline void row_dots_columns(const T* Lx, int nsrow, int i0, int quad_end, int i1, int j, const double* __restrict g0,
+                             const double* __restrict g1, const double* __restrict g2, double* const a[3]) {
+  const T* __restrict c[C];
+  for (int k = 0; k < C; ++k) c[k] = Lx + static_cast<size_t>(j + k) * nsrow;
+  V4 x[C]{}, y[C]{}, w[C]{};
+  for (int i = i0; i < quad_end; i += 4) {
+    const V4 h0 = load4(g0 + i), h1 = load4(g1 + i), h2 = load4(g2 + i);
+    for (int k = 0; k < C; ++k) {
+      const V4 l = load4(c[k] + i);
+      x[k] += l * h0;
+      y[k] += l * h1;
+      w[k] += l * h2;
+    }
+  }
+  double sums[3][C];
+  for (int k = 0; k < C; ++k) {
+    sums[0][k] = lane_sum(x[k]);
+    sums[1][k] = lane_sum(y[k]);
+    sums[2][k] = lane_sum(w[k]);
+    if (Accumulate)
+      for (int d = 0; d < 3; ++d) sums[d][k] = a[d][j + k] + sums[d][k];
+  }
+  for (int i = quad_end; i < i1; ++i)
+    for (int k = 0; k < C; ++k) {
+      const double l = c[k][i];
+      sums[0][k] += l * g0[i];
+      sums[1][k] += l * g1[i];
+      sums[2][k] += l * g2[i];
+    }
+  for (int k = 0; k < C; ++k)
+    for (int d = 0; d < 3; ++d) a[d][j + k] = sums[d][k];
+}
+
 template <bool Accumulate, class T>
 inline void row_dots(const T* Lx, int nsrow, int i0, int i1, int jbegin, int jend, const double* const g[3],
                      double* const a[3]) {
-  const double* __restrict g0 = g[0];
-  const double* __restrict g1 = g[1];
-  const double* __restrict g2 = g[2];
   const int quad_end = i0 + (i1 - i0) / 4 * 4;
   int j = jbegin;
-  for (; j + 2 <= jend; j += 2) {
-    const T* __restrict c0 = Lx + static_cast<size_t>(j) * nsrow;
-    const T* __restrict c1 = c0 + nsrow;
-    V4 x0{}, x1{}, y0{}, y1{}, w0{}, w1{};
-    for (int i = i0; i < quad_end; i += 4) {
-      const V4 l0 = load4(c0 + i), l1 = load4(c1 + i);
-      const V4 h0 = load4(g0 + i), h1 = load4(g1 + i), h2 = load4(g2 + i);
-      x0 += l0 * h0;
-      x1 += l1 * h0;
-      y0 += l0 * h1;
-      y1 += l1 * h1;
-      w0 += l0 * h2;
-      w1 += l1 * h2;
-    }
-    double sums[3][2] = {{lane_sum(x0), lane_sum(x1)}, {lane_sum(y0), lane_sum(y1)}, {lane_sum(w0), lane_sum(w1)}};
-    if (Accumulate)
-      for (int d = 0; d < 3; ++d) {
-        sums[d][0] = a[d][j] + sums[d][0];
-        sums[d][1] = a[d][j + 1] + sums[d][1];
-      }
-    for (int i = quad_end; i < i1; ++i) {
-      const double l0 = c0[i], l1 = c1[i];
-      sums[0][0] += l0 * g0[i];
-      sums[0][1] += l1 * g0[i];
-      sums[1][0] += l0 * g1[i];
-      sums[1][1] += l1 * g1[i];
-      sums[2][0] += l0 * g2[i];
-      sums[2][1] += l1 * g2[i];
-    }
-    for (int d = 0; d < 3; ++d) {
-      a[d][j] = sums[d][0];
-      a[d][j + 1] = sums[d][1];
-    }
-  }
-  for (; j < jend; ++j) {
-    const T* __restrict col = Lx + static_cast<size_t>(j) * nsrow;
-    V4 x{}, y{}, w{};
-    for (int i = i0; i < quad_end; i += 4) {
-      const V4 l = load4(col + i);
-      x += l * load4(g0 + i);
-      y += l * load4(g1 + i);
-      w += l * load4(g2 + i);
-    }
-    double a0 = lane_sum(x), a1 = lane_sum(y), a2 = lane_sum(w);
-    if (Accumulate) {
-      a0 = a[0][j] + a0;
-      a1 = a[1][j] + a1;
-      a2 = a[2][j] + a2;
-    }
-    for (int i = quad_end; i < i1; ++i) {
-      const double l = col[i];
-      a0 += l * g0[i];
-      a1 += l * g1[i];
-      a2 += l * g2[i];
-    }
-    a[0][j] = a0;
-    a[1][j] = a1;
-    a[2][j] = a2;
-  }
+  for (; j + 2 <= jend; j += 2) row_dots_columns<2, Accumulate>(Lx, nsrow, i0, quad_end, i1, j, g[0], g[1], g[2], a);
+  if (j < jend) row_dots_columns<1, Accumulate>(Lx, nsrow, i0, quad_end, i1, j, g[0], g[1], g[2], a);
 }
 
 // a[d][j] = sum over the rows i below the diagonal block of L(i, j) g[d][i], for columns j in
@@ -192,17 +168,8 @@ void diagonal_forward_panels(const T* Lx, int ncols, int nsrow, const double* in
   double* __restrict z2 = z[2];
   for (int p0 = 0; p0 < ncols; p0 += kPanel) {
     const int p1 = std::min(p0 + kPanel, ncols);
-    for (int j = p0; j < p1; ++j) {
-      const T* col = Lx + static_cast<size_t>(j) * nsrow;
-      const double d = inv[j];
-      const double a0 = z0[j] *= d, a1 = z1[j] *= d, a2 = z2[j] *= d;
-      for (int i = j + 1; i < p1; ++i) {
-        const double l = col[i];
-        z0[i] -= l * a0;
-        z1[i] -= l * a1;
-        z2[i] -= l * a2;
-      }
-    }
+    double* const panel[3] = {z0 + p0, z1 + p0, z2 + p0};
+    diagonal_forward(Lx + static_cast<size_t>(p0) * nsrow + p0, p1 - p0, nsrow, inv + p0, panel);
     if (p1 == ncols) break;
     par::parallel_for(p1, ncols, 256, [&](const par::Range& range) {
       for (int j = p0; j < p1; ++j) {
@@ -258,16 +225,25 @@ struct Supernode {
         rows(L.s + L.pi[k]), inv(L.inv + L.super[k]), inverted(L.inverted && inverted_block(ncols, nsrow)) {}
 };
 
-// The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved, their values also left in the
-// first ncols entries of r.
+// n consecutive rows of w (x, y, z interleaved) into three contiguous arrays, and back.
+inline void load_rows(const double* wk, int n, double* const to[3]) {
+  for (int j = 0; j < n; ++j)
+    for (int d = 0; d < 3; ++d) to[d][j] = wk[3 * j + d];
+}
+inline void store_rows(const double* const from[3], int n, double* wk) {
+  for (int j = 0; j < n; ++j)
+    for (int d = 0; d < 3; ++d) wk[3 * j + d] = from[d][j];
+}
+
+// The diagonal block's forward step: w's rows k1 .. k1 + ncols - 1 solved (in panels for a wide block),
+// their values also left in the first ncols entries of r.
 template <class T>
-inline void forward_diagonal(const Supernode<T>& sn, double* w, Rows3& r) {
+inline void forward_diagonal(const Supernode<T>& sn, double* w, Rows3& r, bool panels = false) {
   double* wk = w + 3 * static_cast<size_t>(sn.k1);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  load_rows(wk, sn.ncols, r.c);
+  if (panels) diagonal_forward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
+  else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
+  store_rows(r.c, sn.ncols, wk);
 }
 
 // The backward step's input: the rows below the diagonal block, from w into r's entries ncols .. nsrow - 1.
@@ -289,11 +265,9 @@ inline void forward(const View<T>& L, int k, double* w, int32_t col_end, const i
     // of w, in r's rows from nsrow on; F's first ncols rows give the solved rows, the others the updates.
     double* wk = w + 3 * static_cast<size_t>(sn.k1);
     double* const b[3] = {r.c[0] + sn.nsrow, r.c[1] + sn.nsrow, r.c[2] + sn.nsrow};
-    for (int j = 0; j < sn.ncols; ++j)
-      for (int d = 0; d < 3; ++d) b[d][j] = wk[3 * j + d];
+    load_rows(wk, sn.ncols, b);
     below_products<true>(sn.Lx, sn.ncols, sn.nsrow, 0, sn.nsrow, b, r.c);
-    for (int j = 0; j < sn.ncols; ++j)
-      for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+    store_rows(r.c, sn.ncols, wk);
   } else {
     forward_diagonal(sn, w, r);
     double* const s[3] = {r.c[0] + sn.ncols, r.c[1] + sn.ncols, r.c[2] + sn.ncols};
@@ -315,18 +289,15 @@ inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
   if (sn.inverted) {
     // x = F^T g with g = (the block's rows of w, minus the rows below): one set of dot products, into
     // r's rows from nsrow on.
-    const double* wk = w + 3 * static_cast<size_t>(sn.k1);
-    for (int j = 0; j < sn.ncols; ++j)
-      for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
+    double* wk = w + 3 * static_cast<size_t>(sn.k1);
+    load_rows(wk, sn.ncols, r.c);
     for (int i = sn.ncols; i < sn.nsrow; ++i)
       for (int d = 0; d < 3; ++d) r.c[d][i] = -w[3 * static_cast<size_t>(sn.rows[i]) + d];
     double* const x[3] = {r.c[0] + sn.nsrow, r.c[1] + sn.nsrow, r.c[2] + sn.nsrow};
     // Column j of F is zero above row j: each pair of columns from its first row, rounded down to four.
     for (int j = 0; j < sn.ncols; j += 2)
       row_dots<false>(sn.Lx, sn.nsrow, j / 4 * 4, sn.nsrow, j, std::min(j + 2, sn.ncols), r.c, x);
-    double* wout = w + 3 * static_cast<size_t>(sn.k1);
-    for (int j = 0; j < sn.ncols; ++j)
-      for (int d = 0; d < 3; ++d) wout[3 * j + d] = x[d][j];
+    store_rows(x, sn.ncols, wk);
     return;
   }
   gather_below(sn, w, r);
@@ -339,13 +310,7 @@ inline void backward(const View<T>& L, int k, double* w, Rows3& r) {
 template <class T>
 void forward_wide(const View<T>& L, int k, double* w, Rows3& r) {
   const Supernode<T> sn(L, k);
-  double* wk = w + 3 * static_cast<size_t>(sn.k1);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) r.c[d][j] = wk[3 * j + d];
-  if (paneled(L, k)) diagonal_forward_panels(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
-  else diagonal_forward(sn.Lx, sn.ncols, sn.nsrow, sn.inv, r.c);
-  for (int j = 0; j < sn.ncols; ++j)
-    for (int d = 0; d < 3; ++d) wk[3 * j + d] = r.c[d][j];
+  forward_diagonal(sn, w, r, paneled(L, k));
   // Each block's sums in r's second half, at its own rows' offsets (disjoint, and past the solved rows).
   par::parallel_for(sn.ncols, sn.nsrow, 512, [&](const par::Range& range) {
     const size_t at = static_cast<size_t>(sn.nsrow) + range.begin();
