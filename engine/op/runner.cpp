@@ -86,24 +86,29 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   };
   int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
   auto last_log = t0;
+  // One chunk of solver iterations and what follows each: the cancel check, the progress, a line for
+  // the log every few seconds (a long equilibrium does not leave a user in silence), the observer.
+  auto run_chunk = [&]() -> SimStatus {
+    if (cancelled()) throw Cancelled();
+    const SimStatus st = solver.run(work.mesh, solver_chunk());
+    progress.cycles = cycles_before_reset + st.cycles;
+    if (options.log && std::chrono::steady_clock::now() - last_log > std::chrono::seconds(5)) {
+      last_log = std::chrono::steady_clock::now();
+      std::ostringstream line;
+      line << op.name() << ": simulating (" << solver.name() << "), " << progress.cycles << " steps, "
+           << static_cast<int64_t>(std::chrono::duration<double>(last_log - t0).count()) << " s";
+      options.log(line.str());
+    }
+    progress.at_equilibrium = st.converged || st.exhausted;
+    if (options.on_shape) options.on_shape(work, progress);
+    return st;
+  };
   SimNode simulate(g, flow::serial, [&](Step s, SimNode::output_ports_type& out) {
     Baton::take();
     const Passes on_exit;
     if (failure) return;
     try {
-      if (cancelled()) throw Cancelled();
-      const SimStatus st = solver.run(work.mesh, solver_chunk());
-      progress.cycles = cycles_before_reset + st.cycles;
-      // Long equilibria (large meshes) report every few seconds so a user is not left in silence.
-      if (options.log && std::chrono::steady_clock::now() - last_log > std::chrono::seconds(5)) {
-        last_log = std::chrono::steady_clock::now();
-        std::ostringstream line;
-        line << op.name() << ": simulating (" << solver.name() << "), " << progress.cycles << " steps, "
-             << static_cast<int64_t>(std::chrono::duration<double>(last_log - t0).count()) << " s";
-        options.log(line.str());
-      }
-      progress.at_equilibrium = st.converged || st.exhausted;
-      if (options.on_shape) options.on_shape(work, progress);
+      run_chunk();
       Baton::pass();
       if (progress.at_equilibrium) std::get<1>(out).try_put(s);
       else std::get<0>(out).try_put(s);
@@ -136,13 +141,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
         par::beside([&] { op.while_settling(std::as_const(work).pattern); },
                     [&] {
                       solver.settle();
-                      const int64_t chunk = solver_chunk();
-                      for (SimStatus st = solver.status(); !st.converged && !st.exhausted;) {
-                        if (cancelled()) throw Cancelled();
-                        st = solver.run(work.mesh, chunk);
-                        progress.cycles = cycles_before_reset + st.cycles;
-                        if (options.on_shape) options.on_shape(work, progress);
-                      }
+                      for (SimStatus st = solver.status(); !st.converged && !st.exhausted;) st = run_chunk();
                     });
         Baton::pass();
         std::get<0>(out).try_put(s + 1);
