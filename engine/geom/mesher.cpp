@@ -32,7 +32,8 @@ constexpr double kSeededUpTo = 1e6;
 // grow from, so the edges to it stay within the bound. Refinement fills the gaps the dart throwing leaves.
 constexpr double kSeedSpacing = 0.5;
 // Seeds keep this far (over the edge bound) from the outline's points, which are about one bound apart:
-// then none falls inside an outline segment's diametral circle, and the mesher splits none of them.
+// then none falls inside an outline segment's diametral circle, so the seeds split no segment (the
+// refinement splits about as many as without them).
 constexpr double kSeedClearance = 0.72;
 constexpr int kSeedTries = 10;  // candidates per active point: 30 (Bridson's) seeds 3% more, at 2.5 x the time
 
@@ -40,16 +41,19 @@ constexpr int kSeedTries = 10;  // candidates per active point: 30 (Bridson's) s
 
 std::vector<Eigen::Vector2d> poisson_disk_fill(const std::vector<Eigen::Vector2d>& outline, double r, double clearance,
                                                size_t max_cells) {
-  if (outline.size() < 3 || !(r > 0) || !(clearance >= r)) return {};
+  if (outline.size() < 3 || !(r > 0) || !(clearance >= r) || !std::isfinite(clearance)) return {};
   Eigen::Vector2d lo = outline[0], hi = outline[0];
   for (const auto& p : outline) {
+    if (!p.allFinite()) return {};
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  // A background grid of cells r / sqrt(2) across: each holds at most one seed.
+  // A background grid of cells r / sqrt(2) across: each holds at most one seed. Its cell counts, and the
+  // clearance in cells, stay well inside int.
   const double cell = r / std::sqrt(2.0);
   const double wx = (hi.x() - lo.x()) / cell + 1.0, wy = (hi.y() - lo.y()) / cell + 1.0;
-  if (!(wx * wy <= static_cast<double>(max_cells))) return {};
+  constexpr double kMostCells = 1u << 30;
+  if (!(wx * wy <= std::min(static_cast<double>(max_cells), kMostCells)) || !(clearance / cell <= kMostCells)) return {};
   const int nx = static_cast<int>(wx), ny = static_cast<int>(wy);
   const size_t cells = static_cast<size_t>(nx) * static_cast<size_t>(ny);
   auto cx = [&](double x) { return std::clamp(static_cast<int>((x - lo.x()) / cell), 0, nx - 1); };
@@ -82,7 +86,7 @@ std::vector<Eigen::Vector2d> poisson_disk_fill(const std::vector<Eigen::Vector2d
   };
   // Each cell outside, inside beyond every outline point's clearance (only other seeds to check), or
   // near the outline (everything to check).
-  const int reach = static_cast<int>(std::ceil(clearance / cell));
+  const int reach = static_cast<int>(std::min<double>(std::ceil(clearance / cell), std::max(nx, ny)));
   enum : uint8_t { kOutside, kClear, kNear };
   std::vector<uint8_t> kind(cells, kOutside);
   for (const auto& p : outline)
@@ -163,6 +167,12 @@ std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& ou
   // A mesh over its budget (the mesher makes about 2.2 x this count) is refused by the refinement, as
   // without seeds; one over kSeededUpTo is not seeded, which bounds the grid's memory.
   if (!(expected > kSeededFrom) || expected > kSeededUpTo || 2.0 * expected > static_cast<double>(max_vertices)) return {};
+  // The clearance keeps seeds out of the outline segments' diametral circles only for segments up to
+  // sqrt(2) x 0.72 of the bound (an outline resampled at it): a longer one would be encroached and
+  // split down to a seed's distance. Such an outline is refined from its points alone.
+  const size_t n = outline.size();
+  for (size_t i = 0; i < n; ++i)
+    if (!((outline[(i + 1) % n] - outline[i]).norm() <= std::sqrt(2.0) * kSeedClearance * max_edge)) return {};
   return poisson_disk_fill(outline, kSeedSpacing * max_edge, kSeedClearance * max_edge,
                            static_cast<size_t>(32.0 * expected) + 4096);
 }

@@ -27,14 +27,15 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
 // Points inside a simple polygon (counter-clockwise), each at least `r` from every other and at least
 // `clearance` (>= r) from the polygon's points, nearly as many as fit: Bridson's dart throwing (2007), grown
 // from every polygon point, with a fixed-seed generator (the same points on every run). Empty when the
-// grid it needs would have more than `max_cells` cells (a thin region across a large box) or the
-// arguments make no sense. mesh_polygon seeds a large region with these before CGAL refines it.
+// grid it needs would have more than `max_cells` cells (a thin region across a large box) or 2^30, or
+// the arguments make no sense (a point or the clearance not finite). mesh_polygon seeds a large region with these before CGAL refines it.
 std::vector<Eigen::Vector2d> poisson_disk_fill(const std::vector<Eigen::Vector2d>& outline, double r, double clearance,
                                                size_t max_cells = SIZE_MAX);
 
 // The seeds mesh_polygon inserts before refining: poisson_disk_fill at half the edge bound, 0.72 of it
 // clear of the outline's points, when the region expects more than 20k vertices (2 A / (sqrt(3) h^2))
-// and at most 1M, and twice that fits in `max_vertices`; empty otherwise.
+// and at most 1M, twice that fits in `max_vertices`, and no outline segment is longer than the bound
+// (about: 1.018 of it); empty otherwise.
 std::vector<Eigen::Vector2d> mesher_seeds(const std::vector<Eigen::Vector2d>& outline, double max_edge,
                                           size_t max_vertices = SIZE_MAX);
 

@@ -93,6 +93,9 @@ TEST_CASE("dart throwing fills a region with spaced points clear of its outline,
   CHECK(poisson_disk_fill(outline, r, clearance, 1000).empty());
   CHECK(poisson_disk_fill(outline, r, 0.5 * r).empty());
   CHECK(poisson_disk_fill(outline, 0.0, clearance).empty());
+  Polyline2 with_nan = outline;
+  with_nan[7].x() = std::nan("");
+  CHECK(poisson_disk_fill(with_nan, r, clearance).empty());
 }
 
 TEST_CASE("a large region is seeded before refinement and meshed to the same bounds") {
@@ -115,6 +118,22 @@ TEST_CASE("a large region is seeded before refinement and meshed to the same bou
   };
   CHECK(kept(seeds));
   CHECK(kept(outline));
+  // The seeds keep clear of the outline segments' diametral circles, so they split none: the refinement
+  // alone splits a third of this star's (1,185 boundary edges for its 797 points), seeded 1,193.
+  size_t on_boundary = 0;
+  {
+    std::vector<std::pair<int32_t, int32_t>> edges;
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) edges.emplace_back(std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3]));
+    std::sort(edges.begin(), edges.end());
+    for (size_t e = 0; e < edges.size(); ++e)
+      if ((e == 0 || edges[e] != edges[e - 1]) && (e + 1 == edges.size() || edges[e] != edges[e + 1])) ++on_boundary;
+  }
+  CHECK(on_boundary < 1.55 * outline.size());
+  // An outline of long segments (a square given by its corners) is not seeded: they would be encroached.
+  const Polyline2 square{{0, 0}, {15, 0}, {15, 15}, {0, 15}};
+  CHECK(mesher_seeds(square, h).empty());
+  CHECK_FALSE(mesher_seeds(resample_closed(square, h), h).empty());
   double area = 0, longest = 0;
   for (const auto& t : m.triangles) {
     const double a = triangle_area(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
