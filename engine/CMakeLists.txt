@@ -26,6 +26,11 @@ target_include_directories(plushie_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_engine PUBLIC TBB::tbb Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json)
 target_link_libraries(plushie_engine PRIVATE plushie_cholmod)
 target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
+# The face pass's AVX-512 lanes must not fuse multiplies and adds (AVX-512 has FMA, AVX2 and SSE2 as
+# targeted here do not): then every width gives the same bits (docs/solver.md).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set_source_files_properties(sim/admm_solver.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+endif()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)

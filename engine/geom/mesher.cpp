@@ -20,7 +20,9 @@ namespace plushie {
 
 namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
+// Each vertex carries its index in the output mesh (-1 until it is numbered): the extraction then needs no
+// map from handles (an unordered_map took 0.12 s for a 90k-vertex patch).
+using Vb = CGAL::Delaunay_mesh_vertex_base_2<K, CGAL::Triangulation_vertex_base_with_info_2<int32_t, K>>;
 using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
@@ -208,25 +210,25 @@ PlanarMesh mesh_polygon(const std::vector<Eigen::Vector2d>& outline, double max_
   }
 
   PlanarMesh out;
-  std::unordered_map<CDT::Vertex_handle, int32_t> index;
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) v->info() = -1;
+  out.vertices.reserve(cdt.number_of_vertices());
   auto id_of = [&](CDT::Vertex_handle v) {
-    auto [it, fresh] = index.try_emplace(v, static_cast<int32_t>(out.vertices.size()));
-    if (fresh) out.vertices.emplace_back(v->point().x(), v->point().y());
-    return it->second;
+    if (v->info() < 0) {
+      v->info() = static_cast<int32_t>(out.vertices.size());
+      out.vertices.emplace_back(v->point().x(), v->point().y());
+    }
+    return v->info();
   };
+  out.triangles.reserve(cdt.number_of_faces());
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->is_in_domain()) continue;
     out.triangles.push_back({id_of(f->vertex(0)), id_of(f->vertex(1)), id_of(f->vertex(2))});
   }
   // Outline vertices: those on a constrained edge.
   std::vector<uint8_t> on_outline(out.vertices.size(), 0);
-  for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
-    if (!cdt.is_constrained(*e)) continue;
-    for (int k : {1, 2}) {
-      auto it = index.find(e->first->vertex((e->second + k) % 3));
-      if (it != index.end()) on_outline[it->second] = 1;
-    }
-  }
+  for (const auto& e : cdt.constrained_edges())
+    for (int k : {1, 2})
+      if (const int32_t i = e.first->vertex((e.second + k) % 3)->info(); i >= 0) on_outline[i] = 1;
   split_outline_chords(out, on_outline);
   order_for_locality(out);
   return out;

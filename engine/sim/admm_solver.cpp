@@ -77,20 +77,65 @@ struct Lanes<Vec4> {
 
 }  // namespace avx2
 #pragma GCC pop_options
+
+// Eight faces at a time where it has AVX-512: half the instructions of four and twice the registers (no
+// spills), the same time per square root and division. AVX-512 has fused multiply-adds, which would
+// change the bits: this file is compiled with -ffp-contract=off (engine/CMakeLists.txt).
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+namespace avx512 {
+
+using Vec8 = double __attribute__((vector_size(64)));
+
+template <class V>
+struct Lanes : plushie::Lanes<V> {};
+
+template <>
+struct Lanes<Vec8> {
+  using Mask = decltype(Vec8{} > Vec8{});
+  static constexpr int n = 8;
+  static Vec8 splat(double v) { return Vec8{v, v, v, v, v, v, v, v}; }
+  static Vec8 load(const double* p, std::size_t s) {
+    return Vec8{p[0], p[s], p[2 * s], p[3 * s], p[4 * s], p[5 * s], p[6 * s], p[7 * s]};
+  }
+  static Vec8 gather(const double* const p[8]) { return Vec8{*p[0], *p[1], *p[2], *p[3], *p[4], *p[5], *p[6], *p[7]}; }
+  static void store(double* p, std::size_t s, Vec8 v) {
+    for (int i = 0; i < 8; ++i) p[i * s] = v[i];
+  }
+  static double get(Vec8 v, int i) { return v[i]; }
+  // The builtins with a defined pass-through (the intrinsics' own is an uninitialized vector).
+  static Vec8 sqrt(Vec8 v) { return __builtin_ia32_sqrtpd512_mask(v, Vec8{}, static_cast<__mmask8>(-1), _MM_FROUND_CUR_DIRECTION); }
+  static Vec8 max0(Vec8 v) { return __builtin_ia32_maxpd512_mask(v, Vec8{}, Vec8{}, static_cast<__mmask8>(-1), _MM_FROUND_CUR_DIRECTION); }
+  static Vec8 select(Mask m, Vec8 a, Vec8 b) {
+    return reinterpret_cast<Vec8>((reinterpret_cast<Mask>(a) & m) | (reinterpret_cast<Mask>(b) & ~m));
+  }
+};
+
+#include "engine/sim/admm_faces.inl"
+
+}  // namespace avx512
+#pragma GCC pop_options
 #endif
 
 namespace {
 
 #if defined(PLUSHIE_AVX2_LANES)
-bool has_avx2() { return __builtin_cpu_supports("avx2"); }
-void face_range_avx2(const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
-                     FaceSums& acc) {
-  avx2::face_range<avx2::Vec4>(fd, begin, end, update_multipliers, with_force, acc);
+// The most faces at once that the processor allows, up to `limit` (8, 4 or 2).
+int face_lanes_for(int limit) {
+  if (limit >= 8 && __builtin_cpu_supports("avx512f")) return 8;
+  if (limit >= 4 && __builtin_cpu_supports("avx2")) return 4;
+  return 2;
+}
+void face_range_lanes(int lanes, const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers,
+                      bool with_force, FaceSums& acc) {
+  if (lanes == 8) avx512::face_range<avx512::Vec8>(fd, begin, end, update_multipliers, with_force, acc);
+  else if (lanes == 4) avx2::face_range<avx2::Vec4>(fd, begin, end, update_multipliers, with_force, acc);
+  else face_range<Vec2>(fd, begin, end, update_multipliers, with_force, acc);
 }
 #else
-bool has_avx2() { return false; }
-void face_range_avx2(const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
-                     FaceSums& acc) {
+int face_lanes_for(int) { return 2; }
+void face_range_lanes(int, const FaceData& fd, int32_t begin, int32_t end, bool update_multipliers, bool with_force,
+                      FaceSums& acc) {
   face_range<Vec2>(fd, begin, end, update_multipliers, with_force, acc);
 }
 #endif
@@ -124,7 +169,7 @@ struct AdmmSolver::Impl {
   // The x-update solves for the correction of x from the residual b - K x (the supernodal factor, whose
   // substitutions may read it rounded), or for x from b (small meshes: CHOLMOD's simplicial factor).
   bool residual_form = false;
-  bool wide_lanes = false;  // the face pass four faces at a time (AVX2)
+  int face_lanes = 2;  // faces at once in the face pass: 2 (SSE2), 4 (AVX2) or 8 (AVX-512)
   std::vector<int> analyzed_outer, analyzed_inner;  // the pattern the symbolic factorization is for
   // The seams' bending stiffness Kb (part of the system matrix) row by row, for the force imbalance.
   std::vector<int32_t> bend_offset, bend_vertex;
@@ -211,12 +256,10 @@ struct AdmmSolver::Impl {
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     const FaceData fd{m.tri.data(), x.data(), rest.area.data(), b.data(), z.data(), u.data(), rhs_out.data(),
                       force_out.data(), alpha, smax, rho, pressure, residual_form};
-    const bool avx2 = wide_lanes;
     return par::deterministic_reduce(
         0, nf, kAdmmFaceGrain, Sums{},
         [&](const par::Range& r, Sums acc) {
-          if (avx2) face_range_avx2(fd, r.begin(), r.end(), update_multipliers, with_force, acc);
-          else face_range<Vec2>(fd, r.begin(), r.end(), update_multipliers, with_force, acc);
+          face_range_lanes(face_lanes, fd, r.begin(), r.end(), update_multipliers, with_force, acc);
           return acc;
         },
         [](Sums a, Sums s) {
@@ -547,6 +590,7 @@ void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
 }
 
 bool AdmmSolver::uses_rounded_factor() const { return impl_->use_rounded && !impl_->check_rounded; }
+int AdmmSolver::face_lanes() const { return impl_->face_lanes; }
 double AdmmSolver::rho_factor() const { return impl_->rho_factor; }
 bool AdmmSolver::rho_swung() const { return impl_->rho_soft_failed; }
 bool AdmmSolver::stress_lagged() const { return impl_->stress_lagged; }
@@ -589,8 +633,8 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // Over-relaxation speeds the long way from a flat pattern; from a nearby equilibrium it overshoots
   // (a 1% larger pillow: 32 iterations with 1.5, 12 without).
   s.alpha = warm && same_topology ? 1.0 : params_.over_relaxation;
-  s.wide_lanes = params_.wide_lanes && has_avx2();
-  s.substitution.set_wide_lanes(params_.wide_lanes);
+  s.face_lanes = face_lanes_for(params_.max_lanes);
+  s.substitution.set_wide_lanes(params_.max_lanes >= 4);
   const double rho_unit = s.pressure * size / 2.0;
   // A weak pull towards the previous iterate: fixes the free translation (the Laplacian's null space).
   s.mu = 1e-4 / (size * size);

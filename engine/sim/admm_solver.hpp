@@ -61,9 +61,10 @@ struct AdmmParams {
   // Free vertices from which the factor is supernodal (with the project's parallel substitutions and the
   // rounded factor); below, CHOLMOD's simplicial factor and solve, faster for small meshes.
   int32_t supernodal_from = 10000;
-  // The face pass four faces at a time where the processor has AVX2, else two (the same results to the
-  // bit either way).
-  bool wide_lanes = true;
+  // The widest vectors the kernels may use, in doubles: 8 (AVX-512: the face pass eight faces at a time),
+  // 4 (AVX2: the face pass four at a time, and the substitutions' kernels) or 2 (SSE2), as far as the
+  // processor has them. The results are the same bits at any width.
+  int max_lanes = 8;
   // Residual balancing: once per equilibrium, from the rho_balance_after-th iteration, when the force
   // imbalance (in units of residual_tolerance) exceeds rho_balance times the stretch residual (in units
   // of stretch_residual_tolerance), rho is scaled by rho_soft (one numeric refactorization), and stays so
@@ -103,6 +104,8 @@ class AdmmSolver final : public Solver {
   bool stress_lagged() const;
   // Whether the substitutions read the rounded factor (false: off, not checked yet, or it fell short).
   bool uses_rounded_factor() const;
+  // Faces at once in the face pass since the last reset (8, 4 or 2: AdmmParams::max_lanes and the processor).
+  int face_lanes() const;
   // Wall time spent in each part of the iterations since the last reset (for profiling the kernels:
   // plushie_bench --iteration).
   struct PhaseTimes {

@@ -424,21 +424,29 @@ TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shap
   CHECK(measure(strict.mesh).radius == doctest::Approx(measure(doubles.mesh).radius).epsilon(1e-4));
 }
 
-TEST_CASE("ADMM's face pass gives the same bits four faces at a time (AVX2) as two") {
-  auto solve = [](bool wide) {
+TEST_CASE("ADMM's face pass gives the same bits eight faces at a time (AVX-512) and four (AVX2) as two") {
+  auto solve = [](int lanes, int& used) {
     Model m = test::pillow(4.0, 0.1);
     AdmmParams params;
     params.supernodal_from = 0;
-    params.wide_lanes = wide;
+    params.max_lanes = lanes;
     AdmmSolver s(params);
     s.reset(m.mesh);
     s.run(m.mesh, 20);
+    used = s.face_lanes();
     return m.mesh;
   };
-  const SimMesh a = solve(true), b = solve(false);
-  CHECK(a.x == b.x);
-  CHECK(a.y == b.y);
-  CHECK(a.z == b.z);
+  int used2 = 0, used4 = 0, used8 = 0;
+  const SimMesh two = solve(2, used2);
+  CHECK(used2 == 2);
+  for (const auto& [wide, used] : {std::pair{solve(4, used4), &used4}, std::pair{solve(8, used8), &used8}}) {
+    if (*used == 2) continue;  // the processor has neither: nothing to compare
+    CHECK(wide.x == two.x);
+    CHECK(wide.y == two.y);
+    CHECK(wide.z == two.z);
+  }
+  CHECK(used4 <= 4);
+  if (used8 != 8) MESSAGE("no AVX-512 here: eight lanes not compared");
 }
 
 TEST_CASE("ADMM with pins: the supernodal path's residual form lands where the simplicial path's right-hand side does") {
