@@ -436,17 +436,18 @@ TEST_CASE("ADMM's face pass gives the same bits eight faces at a time (AVX-512) 
     used = s.face_lanes();
     return m.mesh;
   };
-  int used2 = 0, used4 = 0, used8 = 0;
-  const SimMesh two = solve(2, used2);
-  CHECK(used2 == 2);
-  for (const auto& [wide, used] : {std::pair{solve(4, used4), &used4}, std::pair{solve(8, used8), &used8}}) {
-    if (*used == 2) continue;  // the processor has neither: nothing to compare
+  int used = 0;
+  const SimMesh two = solve(2, used);
+  CHECK(used == 2);
+  for (int lanes : {4, 8}) {
+    const SimMesh wide = solve(lanes, used);
+    CHECK(used <= lanes);
+    if (used != lanes) MESSAGE("the processor has no " << lanes << " lanes: " << used << " compared");
+    if (used == 2) continue;  // the same path as above: nothing to compare
     CHECK(wide.x == two.x);
     CHECK(wide.y == two.y);
     CHECK(wide.z == two.z);
   }
-  CHECK(used4 <= 4);
-  if (used8 != 8) MESSAGE("no AVX-512 here: eight lanes not compared");
 }
 
 TEST_CASE("ADMM with pins: the supernodal path's residual form lands where the simplicial path's right-hand side does") {
