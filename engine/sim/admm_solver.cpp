@@ -16,7 +16,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
-// The AVX2 face pass needs GCC's target pragma (clang, which builds the fuzzers, ignores it).
+// The AVX2 and AVX-512 face passes need GCC's target pragma (clang, which builds the fuzzers, ignores it).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define PLUSHIE_AVX2_LANES 1
 #include <immintrin.h>
@@ -252,7 +252,8 @@ struct AdmmSolver::Impl {
   // residual_form to its residual at x (less rho A D^T F(x)), and to the force imbalance (pressure -
   // rho A D^T u). Returns the primal sums. The pass is bound by its arithmetic (1.85 x faster on two
   // threads than on one), so it works on several faces at once (admm_faces.inl): the 200k pillow's pass
-  // 12.0-12.7 ms one face at a time, 8.8-9.6 two (SSE2), 5.7-6.0 four (AVX2; plushie_bench --iteration).
+  // 12.0-12.7 ms one face at a time, 8.8-9.6 two (SSE2), 5.7-6.0 four (AVX2; plushie_bench --iteration),
+  // 4.6-5.6 eight (AVX-512).
   Sums face_pass(const SimMesh& m, bool update_multipliers, bool with_force) {
     const FaceData fd{m.tri.data(), x.data(), rest.area.data(), b.data(), z.data(), u.data(), rhs_out.data(),
                       force_out.data(), alpha, smax, rho, pressure, residual_form};
