@@ -219,14 +219,17 @@ struct AdmmSolver::Impl {
   // For each face of a new topology, the map M with u = M F on the face of the old topology it lies on
   // (9 per face, row-major; zero where it lies on none): the scaled stress as a map of 3D tangent vectors,
   // so it does not depend on either face's rest frame. u = M F then carries it onto the new face's F.
-  std::vector<double> stress_maps(const std::vector<int32_t>& origin) const {
+  // b_old: the rest gradients of the faces x, tri and u are for (the reset rebuilds b for the new faces
+  // beside this).
+  std::vector<double> stress_maps(const std::vector<int32_t>& origin, const HugeVector<double>& b_old) const {
+    const int32_t nf_old = static_cast<int32_t>(tri.size());
     std::vector<double> maps(9 * origin.size(), 0.0);
     par::parallel_for(0, static_cast<int32_t>(origin.size()), kFaceGrain, [&](const par::Range& r) {
       for (int32_t f = r.begin(); f != r.end(); ++f) {
         const int32_t g = origin[f];
-        if (g < 0 || g >= nf) continue;
+        if (g < 0 || g >= nf_old) continue;
         const auto& t = tri[g];
-        const double* bg = &b[6 * static_cast<size_t>(g)];
+        const double* bg = &b_old[6 * static_cast<size_t>(g)];
         Eigen::Matrix<double, 3, 2> F, U;
         for (int d = 0; d < 3; ++d) {
           F(d, 0) = bg[0] * x[3 * t[0] + d] + bg[2] * x[3 * t[1] + d] + bg[4] * x[3 * t[2] + d];
@@ -603,11 +606,18 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   Impl& s = *impl_;
   // After a remesh (mesh.face_origin) the stress carries over to the new faces; without it a warm start
   // from the old shape rebuilds the stress from nothing (the 60k bear: 370 iterations per step, not 250).
-  std::vector<double> carried;
-  if (warm && mesh.face_origin.size() == mesh.tri.size() && s.tri.size() == static_cast<size_t>(s.nf) &&
-      s.u.size() == 6 * static_cast<size_t>(s.nf) && s.x.size() == 3 * static_cast<size_t>(s.nv))
-    carried = s.stress_maps(mesh.face_origin);
+  // The maps are computed beside the factorization (first_shape below), from the old faces' state: x, tri
+  // and u stay until then, and the old rest gradients are kept aside while b is rebuilt.
+  const bool carries = warm && mesh.face_origin.size() == mesh.tri.size() && s.tri.size() == static_cast<size_t>(s.nf) &&
+                       s.u.size() == 6 * static_cast<size_t>(s.nf) && s.x.size() == 3 * static_cast<size_t>(s.nv) &&
+                       s.b.size() == 6 * static_cast<size_t>(s.nf);
   const bool same_topology = s.nv == mesh.num_vertices() && s.nf == mesh.num_faces() && mesh.face_origin.empty();
+  std::vector<int32_t> origin;
+  HugeVector<double> b_old;
+  if (carries) {
+    origin = std::move(mesh.face_origin);
+    b_old.swap(s.b);
+  }
   mesh.face_origin.clear();
   s.nv = mesh.num_vertices();
   s.nf = mesh.num_faces();
@@ -720,7 +730,9 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
     s.shortfall_limit = params_.rounded_shortfall_limit;
     if (residual_form) s.substitution.read_values(s.chol.factor(), s.use_rounded);
   };
+  std::vector<double> carried;
   auto first_shape = [&] {
+    if (carries) carried = s.stress_maps(origin, b_old);
     s.x.resize(3 * static_cast<size_t>(s.nv));
     // The face pass writes every corner before the gather reads it: no need to clear them.
     s.rhs_out.resize(9 * static_cast<size_t>(s.nf));
