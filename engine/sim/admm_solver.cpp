@@ -684,9 +684,10 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.fill_values(mesh);
   const Eigen::SparseMatrix<double>& K = s.K;
   // The factorization depends on the rest shape only, and CHOLMOD runs on one thread (its BLAS is
-  // serial): the first shape's tables and its face pass, which depend on the positions only, run beside
-  // it (the 200k star: 75-290 ms on one thread, hidden behind 0.8-1.0 s). The face pass needs to know
-  // whether the iteration will solve in residual form: the supernodal factor's, checked once it is read.
+  // serial): a remesh's stress maps (from the old faces' state), the first shape's tables and its face
+  // pass, which do not depend on it, run beside it (the 200k star: 0.14-0.39 s, hidden behind 1.1-1.2 s
+  // of factorization). The face pass needs to know whether the iteration will solve in residual form:
+  // the supernodal factor's, checked once it is read.
   const bool expect_residual_form = supernodal;
   bool residual_form = false;
   auto factor = [&] {
