@@ -44,6 +44,14 @@ target_include_directories(plushie_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DI
 target_link_libraries(plushie_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# The runner checks every model's invariants after each construct and fit (Model::validity_problem): on in
+# Debug builds, and in the sanitizer builds (tools/build.sh turns it on).
+option(PLUSHIE_CHECK_INVARIANTS "Check the model's invariants after every construct and fit" OFF)
+if(PLUSHIE_CHECK_INVARIANTS)
+  add_compile_definitions(PLUSHIE_CHECK_INVARIANTS)
+else()
+  add_compile_definitions($<$<CONFIG:Debug>:PLUSHIE_CHECK_INVARIANTS>)
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(ops)

@@ -4,6 +4,7 @@ add_library(plushie_engine
   core/sim_mesh.cpp
   core/pattern.cpp
   core/model.cpp
+  core/validity.cpp
   core/cholmod_threads.cpp
   geom/polyline.cpp
   geom/laplacian.cpp
@@ -41,6 +42,12 @@ pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 add_library(plushie_mesher geom/mesher.cpp geom/outline_repair.cpp)
 target_include_directories(plushie_mesher PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen plushie_engine PRIVATE CGAL::CGAL PkgConfig::POLYCLIPPING)
+
+# Pattern surgery: edits of the pattern that keep its invariants (engine/surgery/); it meshes with the
+# mesher above.
+add_library(plushie_surgery surgery/two_sided.cpp)
+target_include_directories(plushie_surgery PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(plushie_surgery PUBLIC plushie_mesher plushie_engine)
 
 # The printable pattern: cairo (PDF, SVG, PNG) and Clipper (seam allowance), each in one translation unit.
 add_library(plushie_print

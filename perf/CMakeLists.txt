@@ -1,2 +1,2 @@
 add_executable(plushie_bench bench.cpp)
-target_link_libraries(plushie_bench PRIVATE plushie_ops plushie_mesher)
+target_link_libraries(plushie_bench PRIVATE plushie_ops plushie_surgery plushie_mesher)

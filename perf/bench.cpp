@@ -48,6 +48,7 @@
 #include "engine/sim/admm_solver.hpp"
 #include "engine/sim/energy_solver.hpp"
 #include "engine/sim/paper_cycle.hpp"
+#include "engine/surgery/two_sided.hpp"
 #include "ops/create/create.hpp"
 
 using namespace plushie;
@@ -81,13 +82,7 @@ int stuffed_table(int max_vertices, const char* only) {
     for (int kind = 0; kind < 3; ++kind) {
       static const char* kinds[] = {"paper-cycle", "tension-field", "admm"};
       if (only && std::strcmp(only, kinds[kind])) continue;
-      Model m;
-      m.edge_length = sc.edge_length;
-      ops::CreateParams as_cut;  // two discs of cut radius 10 cm
-      as_cut.inflated_size = 1.0;
-      as_cut.coarse_vertices = 0;  // the flat pillow at the scene's resolution
-      ops::CreateOperation op(circle(10.0, 400), View{}, as_cut);
-      op.construct(m);
+      Model m = flat_pillow(circle(10.0, 400), sc.edge_length);  // two discs of cut radius 10 cm
       // The baselines take minutes at 20k and hours at 200k; ADMM runs every scene.
       if (kind != 2 && m.mesh.num_vertices() > max_vertices) continue;
       std::unique_ptr<Solver> solver;
@@ -123,13 +118,7 @@ int stuffed_table(int max_vertices, const char* only) {
 }
 
 int iteration_table(double edge_length, int repeats) {
-  Model m;
-  m.edge_length = edge_length;
-  ops::CreateParams as_cut;
-  as_cut.inflated_size = 1.0;
-  as_cut.coarse_vertices = 0;
-  ops::CreateOperation op(circle(10.0, 400), View{}, as_cut);
-  op.construct(m);
+  Model m = flat_pillow(circle(10.0, 400), edge_length);
   const SimMesh flat = m.mesh;
   std::vector<double> solve, faces, gather, total;
   AdmmSolver solver;
@@ -252,12 +241,8 @@ int main(int argc, char** argv) {
     for (int t : threads) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, t);
       // Cycle timing on an inflated (not fitted) pillow.
-      Model m;
-      m.edge_length = sc.edge_length;
-      ops::CreateParams flat;
-      flat.coarse_vertices = 0;  // the pillow at the scene's resolution
-      ops::CreateOperation op(circle(10.0, 400), View{}, flat);
-      op.construct(m);
+      // The pillow create starts from: cut 1 / 0.763 larger than the stroke (CreateParams::inflated_size).
+      Model m = flat_pillow(circle(10.0 / 0.763, 400), sc.edge_length / 0.763);
       PaperCycleSolver solver;
       solver.reset(m.mesh);
       solver.run(m.mesh, 200);  // get off the flat start

@@ -13,25 +13,33 @@ add_executable(plushie_tests
   engine/supernodal.cpp
   engine/transactions.cpp
   engine/pattern.cpp
+  engine/validity.cpp
   engine/design.cpp
   ops/create.cpp
   print/print.cpp
   cli/cli.cpp
   designer/designer.cpp
+  golden/examples.cpp
 )
-target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_mesher plushie_cholmod doctest::doctest)
+target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_surgery plushie_mesher plushie_cholmod doctest::doctest)
 target_compile_definitions(plushie_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-doctest_discover_tests(plushie_tests)
+# Labels are the doctest test suites (the ThreadSanitizer run takes the "concurrent" ones); a test that
+# this build or processor cannot run prints "[skipped]" and ctest shows it as skipped (tests/main.cpp).
+doctest_discover_tests(plushie_tests ADD_LABELS 1 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[skipped\\]")
+# The golden hashes hold for the GCC Release build without sanitizers (tests/golden/examples.cpp).
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set_source_files_properties(golden/examples.cpp PROPERTIES COMPILE_DEFINITIONS PLUSHIE_GOLDEN_BUILD)
+endif()
 
 # The window, end to end under Xvfb (only where plushie-gui is built: not in sanitizer builds).
 if(TARGET plushie-gui)
   add_executable(plushie_gui_tests main.cpp gui/e2e.cpp gui/surface.cpp)
-  target_link_libraries(plushie_gui_tests PRIVATE plushie_designer plushie_gui_display doctest::doctest PkgConfig::STB)
+  target_link_libraries(plushie_gui_tests PRIVATE plushie_designer plushie_gui_display plushie_surgery doctest::doctest PkgConfig::STB)
   target_compile_definitions(plushie_gui_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PLUSHIE_GUI="$<TARGET_FILE:plushie-gui>" PLUSHIE_CLI="$<TARGET_FILE:plushie>")
   target_include_directories(plushie_gui_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(plushie_gui_tests plushie-gui plushie)
   # One X server at a time: xvfb-run -a picks a free display, but two started together can pick the same.
-  doctest_discover_tests(plushie_gui_tests PROPERTIES RESOURCE_LOCK xvfb)
+  doctest_discover_tests(plushie_gui_tests PROPERTIES RESOURCE_LOCK xvfb SKIP_REGULAR_EXPRESSION "\\[skipped\\]")
 endif()

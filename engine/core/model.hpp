@@ -9,6 +9,7 @@
 //                                          update_rest_lengths()
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/core/pattern.hpp"
@@ -42,6 +43,11 @@ class Model {
   // Recomputes every rest length from the pattern geometry (after a fit step moved pattern vertices).
   // A 3D edge sewn from two pattern edges takes their mean.
   void update_rest_lengths();
+  // Empty when the model keeps its invariants, otherwise the first one broken: the pattern's own
+  // (Pattern::validity_problem), and a 3D mesh compiled from it: one finite position per 3D vertex, the
+  // pattern's triangles through vertex3d, every pattern edge a 3D edge, a closed surface, positive rest
+  // lengths. An empty model is valid. (engine/core/validity.cpp)
+  std::string validity_problem() const;
 
  private:
   struct RestSource {

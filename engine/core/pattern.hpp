@@ -96,6 +96,11 @@ struct Pattern {
   double side_length(const SeamSide& side) const;
   // Largest |L0 - L1| / max(L0, L1) over all seams: 0 when every seam can be sewn exactly.
   double max_seam_mismatch() const;
+  // Empty when the pattern keeps its invariants, otherwise the first one broken: patch and seam ids
+  // unique and below next_*_id; every patch cuttable (Patch::validity_problem); 3D ids contiguous, a
+  // shared 3D vertex only on boundaries; each seam side a run along its patch's boundary, both sides of
+  // equal counts sewing the same 3D vertices, a dart's on one patch; every boundary edge sewn once.
+  std::string validity_problem() const;
 };
 
 }  // namespace plushie

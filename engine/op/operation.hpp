@@ -20,6 +20,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "engine/core/model.hpp"
 #include "engine/core/view.hpp"
@@ -53,21 +54,34 @@ class Operation {
   virtual void construct(Model& model) = 0;
   virtual FitStatus fit(Model& model) = 0;
   // After a fit that asked to settle: runs on another core while the solver moves the model's 3D positions,
-  // so it may read the pattern only. Create meshes its fine level here (docs/operations/create.md).
+  // so it may read the pattern only. Create meshes its fine level here (docs/ops/create.md).
   virtual void while_settling(const Pattern& /*pattern*/) {}
 };
 
 // Builds an operation from its input; throws InputError naming the bad field.
 using OperationFactory = std::function<std::unique_ptr<Operation>(const OpInput&)>;
 
+// An input the operation must refuse with an InputError, leaving the document as it was: what a plugin
+// registers so that the transactions test (tests/engine/transactions.cpp) holds it to it. The documents
+// are an empty canvas, and the model that creating a circle of radius 4 cm about the origin in the front
+// view makes at edge length 0.8 cm (a pillow about 6 cm across and 2.5 cm thick).
+struct Refusal {
+  enum class On { EmptyCanvas, Model };
+  On on = On::Model;
+  std::string fields;  // the op's JSON object without "op", as text
+  std::string says;    // a fragment of the error message
+};
+
 class OperationRegistry {
  public:
-  void add(std::string name, std::string summary, OperationFactory factory);
+  // Every operation names the inputs it must refuse (at least one; std::logic_error otherwise).
+  void add(std::string name, std::string summary, OperationFactory factory, std::vector<Refusal> refusals);
   bool contains(std::string_view name) const;
   std::unique_ptr<Operation> make(std::string_view name, const OpInput& input) const;
   struct Entry {
     std::string name, summary;
     OperationFactory factory;
+    std::vector<Refusal> refusals;
   };
   const std::vector<Entry>& entries() const { return entries_; }
 

@@ -6,9 +6,11 @@
 
 namespace plushie {
 
-void OperationRegistry::add(std::string name, std::string summary, OperationFactory factory) {
+void OperationRegistry::add(std::string name, std::string summary, OperationFactory factory,
+                            std::vector<Refusal> refusals) {
   if (contains(name)) throw std::logic_error("operation registered twice: " + name);
-  entries_.push_back({std::move(name), std::move(summary), std::move(factory)});
+  if (refusals.empty()) throw std::logic_error("operation " + name + " registers no inputs it must refuse");
+  entries_.push_back({std::move(name), std::move(summary), std::move(factory), std::move(refusals)});
 }
 
 bool OperationRegistry::contains(std::string_view name) const {

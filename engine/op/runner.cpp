@@ -55,6 +55,11 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   bool finished = false;
 
   auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
+  auto check = [&](const char* step) {
+    if (!options.check_invariants) return;
+    if (const std::string why = work.validity_problem(); !why.empty())
+      throw std::logic_error(std::string(op.name()) + ": after " + step + ", the model breaks an invariant: " + why);
+  };
 
   // The nodes run one after another on TBB's threads; the baton tells ThreadSanitizer so (parallel.hpp).
   using par::Baton;
@@ -72,6 +77,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     try {
       op.construct(work);
       if (!work.mesh.all_finite()) throw NumericalError("construct produced non-finite positions");
+      check("construct");
       solver.reset(work.mesh);
     } catch (...) {
       failure = std::current_exception();
@@ -126,6 +132,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
       progress.cycles = cycles_before_reset + solver.status().cycles;
       ++progress.fit_iterations;
       last = op.fit(work);
+      check("fit");
       progress.error_mean = last.error_mean;
       progress.error_max = last.error_max;
       if (options.log)

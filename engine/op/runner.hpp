@@ -47,6 +47,15 @@ struct RunOptions {
   std::function<void(const Model&, const RunProgress&)> on_shape;
   // One line per fit iteration (the CLI prints them to stderr).
   std::function<void(const std::string&)> log;
+  // Checks Model::validity_problem() after construct and after every fit; a broken invariant is a
+  // std::logic_error naming the operation and the step (the document stays as it was). On by default in
+  // debug and sanitizer builds (PLUSHIE_CHECK_INVARIANTS), where its cost does not matter.
+  bool check_invariants = kCheckInvariantsByDefault;
+#if defined(PLUSHIE_CHECK_INVARIANTS)
+  static constexpr bool kCheckInvariantsByDefault = true;
+#else
+  static constexpr bool kCheckInvariantsByDefault = false;
+#endif
 };
 
 struct OpReport {

@@ -122,6 +122,7 @@ namespace {
 #if defined(PLUSHIE_AVX2_LANES)
 // The most faces at once that the processor allows, up to `limit` (8, 4 or 2).
 int face_lanes_for(int limit) {
+  __builtin_cpu_init();  // tests ask while static objects are constructed, maybe before libgcc's own init
   if (limit >= 8 && __builtin_cpu_supports("avx512f")) return 8;
   if (limit >= 4 && __builtin_cpu_supports("avx2")) return 4;
   return 2;
@@ -595,6 +596,7 @@ void AdmmSolver::Impl::seam_bending(const SimMesh& m, double kb) {
 
 bool AdmmSolver::uses_rounded_factor() const { return impl_->use_rounded && !impl_->check_rounded; }
 int AdmmSolver::face_lanes() const { return impl_->face_lanes; }
+int AdmmSolver::available_face_lanes() { return face_lanes_for(8); }
 double AdmmSolver::rho_factor() const { return impl_->rho_factor; }
 bool AdmmSolver::rho_swung() const { return impl_->rho_soft_failed; }
 bool AdmmSolver::stress_lagged() const { return impl_->stress_lagged; }

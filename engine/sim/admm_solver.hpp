@@ -106,6 +106,8 @@ class AdmmSolver final : public Solver {
   bool uses_rounded_factor() const;
   // Faces at once in the face pass since the last reset (8, 4 or 2: AdmmParams::max_lanes and the processor).
   int face_lanes() const;
+  // The most faces at once this build and processor allow (8: AVX-512, 4: AVX2, 2: SSE2).
+  static int available_face_lanes();
   // Wall time spent in each part of the iterations since the last reset (for profiling the kernels:
   // plushie_bench --iteration).
   struct PhaseTimes {

@@ -137,13 +137,18 @@ namespace avx2 {
 
 namespace {
 #if defined(PLUSHIE_AVX2_SUBSTITUTION)
-bool has_avx2() { return __builtin_cpu_supports("avx2"); }
+bool has_avx2() {
+  __builtin_cpu_init();  // tests ask while static objects are constructed, maybe before libgcc's own init
+  return __builtin_cpu_supports("avx2");
+}
 #else
 bool has_avx2() { return false; }
 #endif
 }  // namespace
 
 SupernodalSolve::SupernodalSolve() : wide_lanes_(has_avx2()) {}
+
+bool SupernodalSolve::wide_lanes_available() { return has_avx2(); }
 
 void SupernodalSolve::set_wide_lanes(bool on) { wide_lanes_ = on && has_avx2(); }
 

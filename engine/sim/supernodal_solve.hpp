@@ -44,6 +44,8 @@ class SupernodalSolve {
   // instruction set: the same bits either way.
   void set_wide_lanes(bool on);
   bool wide_lanes() const { return wide_lanes_; }
+  // Whether this build and processor have the AVX2 kernels at all.
+  static bool wide_lanes_available();
   std::size_t factor_entries() const { return rounded_.size(); }
 
   int32_t subtrees() const { return static_cast<int32_t>(task_first_.size()); }

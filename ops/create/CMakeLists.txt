@@ -1,2 +1,2 @@
 add_library(plushie_op_create create.cpp)
-target_link_libraries(plushie_op_create PUBLIC plushie_engine PRIVATE plushie_mesher)
+target_link_libraries(plushie_op_create PUBLIC plushie_engine plushie_surgery PRIVATE plushie_mesher)

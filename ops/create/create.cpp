@@ -16,6 +16,7 @@
 #include "engine/geom/surface_smoothing.hpp"
 #include "engine/geom/triangle_locator.hpp"
 #include "engine/op/params.hpp"
+#include "engine/surgery/two_sided.hpp"
 
 namespace plushie::ops {
 
@@ -255,7 +256,7 @@ void CreateOperation::construct(Model& model) {
   back_id_ = model.pattern.next_patch_id++;
   seam_ids_ = {model.pattern.next_seam_id, model.pattern.next_seam_id + 1};
   model.pattern.next_seam_id += 2;
-  Sides sides = make_sides(pm);
+  TwoSided sides = make_two_sided(pm, front_id_, back_id_);
   // The flat two-sided mesh in the plane through the world origin facing the viewer; the mesh's own
   // origin is the stroke's centre, so its float positions stay precise however far away it was drawn.
   {
@@ -277,78 +278,10 @@ void CreateOperation::construct(Model& model) {
   remeshes_ = 0;
 }
 
-CreateOperation::Sides CreateOperation::make_sides(const PlanarMesh& pm) const {
-  // Front: the mesh as drawn. Back: its mirror image (u -> -u) with reversed triangles, so both patches
-  // read counter-clockwise from the fabric's outside. Rim vertices are shared; back interior vertices
-  // get new 3D ids after the front's.
-  const int32_t n = static_cast<int32_t>(pm.vertices.size());
-  Sides s;
-  std::vector<int32_t> front_v3(n);
-  std::iota(front_v3.begin(), front_v3.end(), 0);
-  std::vector<Eigen::Vector2d> back_uv(n);
-  for (int32_t i = 0; i < n; ++i) back_uv[i] = mirrored(pm.vertices[i]);
-  std::vector<std::array<int32_t, 3>> back_tris;
-  back_tris.reserve(pm.triangles.size());
-  for (const auto& t : pm.triangles) back_tris.push_back({t[0], t[2], t[1]});
-  // The two sides' meshes are built at once (0.15 s for a 90k-vertex patch on one core); the back's 3D
-  // vertices, which need the front's rim, are set afterwards.
-  par::beside([&] { s.back = Patch::from_triangles(back_id_, "back", back_uv, back_tris, front_v3); },
-              [&] { s.front = Patch::from_triangles(front_id_, "front", pm.vertices, pm.triangles, front_v3); });
-  const auto loops = s.front.boundary_loops();
-  if (loops.size() != 1)
-    throw InputError("the stroke's region falls apart into " + std::to_string(loops.size()) +
-                     " outlines at this edge length; draw it wider or set a smaller edge_length");
-  s.rim = loops[0];
-  const std::vector<uint8_t> on_rim = s.front.boundary_flags();
-  s.back_v3.resize(n);
-  s.num_vertices3d = n;
-  for (int32_t i = 0; i < n; ++i) {
-    s.back_v3[i] = on_rim[i] ? i : s.num_vertices3d++;
-    s.back.set_vertex3d(i, s.back_v3[i]);
-  }
-  return s;
-}
-
-void CreateOperation::install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world) {
-  rim_ = std::move(sides.rim);
-  // Two seams along the rim, split at its highest and lowest points, so each is an open run.
-  size_t top = 0, bottom = 0;
-  for (size_t k = 0; k < rim_.size(); ++k) {
-    if (pm.vertices[rim_[k]].y() > pm.vertices[rim_[top]].y()) top = k;
-    if (pm.vertices[rim_[k]].y() < pm.vertices[rim_[bottom]].y()) bottom = k;
-  }
-  if (top == bottom) bottom = (top + rim_.size() / 2) % rim_.size();
-  auto run = [&](size_t from, size_t to) {
-    std::vector<int32_t> r;
-    for (size_t k = from;; k = (k + 1) % rim_.size()) {
-      r.push_back(rim_[k]);
-      if (k == to) break;
-    }
-    return r;
-  };
-  Pattern& pattern = model.pattern;
-  // A remeshed fit step replaces the two patches and their seams in place, under the same ids.
-  std::erase_if(pattern.seams, [&](const Seam& s) { return s.id == seam_ids_[0] || s.id == seam_ids_[1]; });
-  std::erase_if(pattern.patches, [&](const Patch& p) { return p.id == front_id_ || p.id == back_id_; });
-  int which = 0;
-  for (auto [from, to] : {std::pair{top, bottom}, std::pair{bottom, top}}) {
-    Seam s;
-    s.id = seam_ids_[which++];
-    s.kind = SeamKind::Seam;
-    s.sides[0] = {front_id_, run(from, to)};
-    s.sides[1] = {back_id_, run(from, to)};  // back vertex i sews to front vertex i
-    pattern.seams.push_back(std::move(s));
-  }
-  pattern.patches.push_back(std::move(sides.front));
-  pattern.patches.push_back(std::move(sides.back));
-
-  SimMesh& m = model.mesh;
-  m.x.assign(world.size(), 0.f);
-  m.y.assign(world.size(), 0.f);
-  m.z.assign(world.size(), 0.f);
-  for (size_t v = 0; v < world.size(); ++v) model.set_world(static_cast<int32_t>(v), world[v]);
-  model.compile();
-
+void CreateOperation::install(Model& model, TwoSided sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world) {
+  rim_ = sides.rim;
+  install_two_sided(model, std::move(sides), pm.vertices, world, seam_ids_);
+  const Pattern& pattern = model.pattern;
   const Patch& front = pattern.patch(front_id_);
   relaxer_.reset();  // factored when a step first moves this mesh's outline (a refined mesh may need none)
   tri_area0_.clear();
@@ -448,7 +381,7 @@ std::optional<CreateOperation::FreshMesh> CreateOperation::mesh_outline(const st
     const size_t budget = mesher_budget(signed_area(outline), edge, outline.size());
     FreshMesh fresh;
     fresh.pm = mesh_polygon(outline, edge, budget);
-    fresh.sides = make_sides(fresh.pm);
+    fresh.sides = make_two_sided(fresh.pm, front_id_, back_id_);
     return fresh;
   } catch (const std::exception&) {
     return std::nullopt;  // Clipper, the mesher (its budget, CGAL's own checks) or a region in two parts
@@ -466,7 +399,7 @@ bool CreateOperation::place(Model& model, FreshMesh fresh, const std::vector<Eig
   for (const auto& p : moved_uv)
     if (!p.allFinite()) return false;
   PlanarMesh& pm = fresh.pm;
-  Sides& sides = fresh.sides;
+  TwoSided& sides = fresh.sides;
   // Each new vertex starts where the old shape has its place in the old patch (as the step moved it):
   // the solver restarts next to its new equilibrium, as after a step that kept the triangles.
   const Patch& old_front = model.pattern.patch(front_id_);
@@ -880,8 +813,24 @@ FitStatus CreateOperation::fit_step(Model& model) {
 }
 
 void register_create(OperationRegistry& registry) {
+  using On = Refusal::On;
   registry.add("create", "a closed silhouette stroke on an empty canvas: two patches sewn at the rim, inflated and fitted",
-               &CreateOperation::from_input);
+               &CreateOperation::from_input,
+               {
+                   {On::EmptyCanvas, R"({})", "stroke: missing"},
+                   {On::EmptyCanvas, R"({"stroke": 5})", "not a list of [x, y] points"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [1, "a"], [1, 1]]})", "is not a number"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [0, 0], [0, 0]]})", "too small"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [0, 0], [1, 1]]})", "fewer than three distinct points"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [1, 1], [2, 2], [3, 3]]})", "encloses almost no area"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [10, 10], [10, 0], [0, 10]]})", "crosses itself"},
+                   {On::EmptyCanvas, R"({"stroke": [[5, 0], [3.5, 3.5], [0, 5], [-3.5, 3.5], [-5, 0]]})", "not closed"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [1, 0], [1, 1]], "bogus": true})", "bogus: unknown field"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [1, 0], [1, 1]], "view": "up"})", "view: not an object"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [1e9, 0], [1, 1]]})", "outside the limit"},
+                   {On::EmptyCanvas, R"({"stroke": [[0, 0], [5000, 0], [5000, 0.001], [0, 0.001]]})", "almost no area"},
+                   {On::Model, R"({"stroke": [[3, 0], [0, 3], [-3, 0], [0, -3]]})", "empty canvas"},
+               });
 }
 
 }  // namespace plushie::ops

@@ -10,6 +10,7 @@
 #include "engine/geom/mesher.hpp"
 #include "engine/geom/polyline.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/surgery/two_sided.hpp"
 
 namespace plushie::ops {
 
@@ -51,18 +52,9 @@ class CreateOperation final : public Operation {
   int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh, the refinement included
 
  private:
-  // The two patches made from one planar mesh of the front, before they enter the model.
-  struct Sides {
-    Patch front, back;
-    std::vector<int32_t> rim;      // front outline (CCW)
-    std::vector<int32_t> back_v3;  // 3D vertex of each back vertex (the rim's are the front's)
-    int32_t num_vertices3d = 0;
-  };
-  // Throws InputError when the mesh's region has more than one outline.
-  Sides make_sides(const PlanarMesh& pm) const;
-  // Puts the patches and their two rim seams into the model (replacing the old ones, same ids), sets the
-  // 3D positions (world, one per 3D vertex), compiles, and resets the fit's per-mesh state.
-  void install(Model& model, Sides sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
+  // Puts the two sides into the model (install_two_sided: the old patches and seams replaced under the
+  // same ids, positions set, compiled) and resets the fit's per-mesh state.
+  void install(Model& model, TwoSided sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
   // The width of the stroke's part whose tip is at `tip`, as the largest circle inside it within reach
   // of the tip (a broad part: about 2 x reach).
   double part_width(const Eigen::Vector2d& tip, double reach) const;
@@ -74,7 +66,7 @@ class CreateOperation final : public Operation {
   // A fresh mesh of the patch and its two sides, before it is placed in the model.
   struct FreshMesh {
     PlanarMesh pm;
-    Sides sides;
+    TwoSided sides;
   };
   // Meshes a moved outline afresh at that edge length; nothing when it cannot be meshed. Reads no model.
   std::optional<FreshMesh> mesh_outline(const std::vector<Eigen::Vector2d>& outline, double edge) const;

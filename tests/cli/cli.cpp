@@ -111,7 +111,7 @@ TEST_CASE("run writes the four outputs and they agree with each other") {
     }
     CHECK(area > 0);
   }
-  CHECK(worst < 0.035);
+  CHECK(worst <= 0.03 + 1e-5);  // the contract's 3%, plus the files' rounding (pattern.json to 1e-6 cm)
   // Seams: both sides equally long and sewing the same 3D vertices.
   REQUIRE(pattern["seams"].size() >= 1);
   for (const auto& s : pattern["seams"]) {
@@ -140,7 +140,7 @@ TEST_CASE("run writes the four outputs and they agree with each other") {
   CHECK(svg.find("cm\" height=\"") != std::string::npos);
 }
 
-TEST_CASE("the same design gives the same model for 1 and 2 threads") {
+TEST_CASE("the same design gives the same model for 1 and 2 threads" * doctest::test_suite("concurrent")) {
   test::TempDir dir;
   const std::string design = write_design(dir, "d.json", circle_design(3.0, 0.3));
   REQUIRE(invoke({"run", design, "--out", (dir.path / "a").string(), "--threads", "1"}).code == 0);

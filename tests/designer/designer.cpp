@@ -212,7 +212,7 @@ TEST_CASE("the recovery file holds the design and is removed on a clean exit") {
   CHECK_FALSE(std::filesystem::exists(path));
 }
 
-TEST_CASE("the session runs gestures on a worker, publishes the inflating shape, and commits on poll") {
+TEST_CASE("the session runs gestures on a worker, publishes the inflating shape, and commits on poll" * doctest::test_suite("concurrent")) {
   const OperationRegistry registry = ops::default_registry();
   Document doc;
   Camera cam;
@@ -284,7 +284,7 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   CHECK(images.size() == 1);
 }
 
-TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels cleanly") {
+TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels cleanly" * doctest::test_suite("concurrent")) {
   const OperationRegistry registry = ops::default_registry();
   Document doc;
   Session session(doc, registry);

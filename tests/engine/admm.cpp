@@ -15,6 +15,7 @@
 #include "engine/sim/paper_cycle.hpp"
 #include "engine/sim/stretch_projection.hpp"
 #include "support/fixtures.hpp"
+#include "support/skip.hpp"
 
 using namespace plushie;
 
@@ -93,7 +94,7 @@ TEST_CASE("ADMM and the paper's cycle agree at 2k vertices within the edge limit
   CHECK(sa.radius >= sb.radius * 0.995);
 }
 
-TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
+TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads" * doctest::test_suite("concurrent")) {
   auto solve = [](int threads) {
     Model m = test::pillow(4.0, 0.1);  // about 11k vertices: several chunks per loop
     AdmmParams supernodal;
@@ -112,7 +113,7 @@ TEST_CASE("ADMM solves are bit-identical for 1 and 2 threads") {
   CHECK(a.z == b.z);
 }
 
-TEST_CASE("two ADMM solvers on two threads at once give the shapes they give one after the other") {
+TEST_CASE("two ADMM solvers on two threads at once give the shapes they give one after the other" * doctest::test_suite("concurrent")) {
   // CHOLMOD's serial BLAS is not safe for concurrent calls (CholmodGuard): unguarded, concurrent
   // factorizations corrupted each other ("matrix not positive definite").
   auto solve = [](double radius) {
@@ -274,22 +275,17 @@ TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pat
 
 namespace {
 
-// A flat two-sided pattern cut from a five-armed star (arms 1.6 x the crotches' radius), as create's
-// construct makes it, without its coarse first fit.
+// A flat two-sided pattern cut from a five-armed star (arms 1.6 x the crotches' radius), as create cuts
+// it for a star stroke (1 / 0.763 larger than the stroke, CreateParams::inflated_size).
 Model flat_star(double edge_length) {
+  constexpr double cut = 1.0 / 0.763;
   Polyline2 star;
   for (int i = 0; i < 200; ++i) {
     const double a = 2 * std::numbers::pi * i / 200;
-    const double r = 8.0 * (1.0 + 0.3 * std::cos(5 * a));
+    const double r = cut * 8.0 * (1.0 + 0.3 * std::cos(5 * a));
     star.emplace_back(r * std::cos(a), r * std::sin(a));
   }
-  Model m;
-  m.edge_length = edge_length;
-  ops::CreateParams as_cut;
-  as_cut.coarse_vertices = 0;
-  ops::CreateOperation op(star, View{}, as_cut);
-  op.construct(m);
-  return m;
+  return flat_pillow(star, cut * edge_length);
 }
 
 struct Extent {
@@ -335,7 +331,7 @@ TEST_CASE("ADMM's residual balancing softens rho where the stress lags the stret
   // The same star solved first on a mesh too small to soften (create's coarse level): it meets the rule
   // and keeps rho there; the finer mesh after it starts softened, without the second factorization, and
   // reaches the same shape.
-  Model coarse = flat_star(0.4), fine = flat_star(0.12);
+  Model coarse = flat_star(0.36), fine = flat_star(0.12);
   REQUIRE(coarse.mesh.num_vertices() < AdmmParams{}.supernodal_from);
   AdmmSolver c;
   c.reset(coarse.mesh);
@@ -424,30 +420,39 @@ TEST_CASE("ADMM on the factor rounded to float reaches the doubles' stuffed shap
   CHECK(measure(strict.mesh).radius == doctest::Approx(measure(doubles.mesh).radius).epsilon(1e-4));
 }
 
-TEST_CASE("ADMM's face pass gives the same bits eight faces at a time (AVX-512) and four (AVX2) as two") {
-  auto solve = [](int lanes, int& used) {
-    Model m = test::pillow(4.0, 0.1);
-    AdmmParams params;
-    params.supernodal_from = 0;
-    params.max_lanes = lanes;
-    AdmmSolver s(params);
-    s.reset(m.mesh);
-    s.run(m.mesh, 20);
-    used = s.face_lanes();
-    return m.mesh;
-  };
-  int used = 0;
-  const SimMesh two = solve(2, used);
-  CHECK(used == 2);
-  for (int lanes : {4, 8}) {
-    const SimMesh wide = solve(lanes, used);
-    CHECK(used <= lanes);
-    if (used != lanes) MESSAGE("the processor has no " << lanes << " lanes: " << used << " compared");
-    if (used == 2) continue;  // the same path as above: nothing to compare
-    CHECK(wide.x == two.x);
-    CHECK(wide.y == two.y);
-    CHECK(wide.z == two.z);
-  }
+namespace {
+
+// The 4k pillow after 20 iterations with at most `lanes` faces at once in the face pass.
+SimMesh solve_with_lanes(int lanes) {
+  Model m = test::pillow(4.0, 0.1);
+  AdmmParams params;
+  params.supernodal_from = 0;
+  params.max_lanes = lanes;
+  AdmmSolver s(params);
+  s.reset(m.mesh);
+  s.run(m.mesh, 20);
+  REQUIRE(s.face_lanes() == lanes);
+  return m.mesh;
+}
+
+void check_same_bits_as_two_lanes(int lanes) {
+  const SimMesh two = solve_with_lanes(2);
+  const SimMesh wide = solve_with_lanes(lanes);
+  CHECK(wide.x == two.x);
+  CHECK(wide.y == two.y);
+  CHECK(wide.z == two.z);
+}
+
+}  // namespace
+
+TEST_CASE("ADMM's face pass gives the same bits four faces at a time (AVX2) as two" *
+          PLUSHIE_SKIP_UNLESS(AdmmSolver::available_face_lanes() >= 4, "this build or processor has no AVX2 face pass")) {
+  check_same_bits_as_two_lanes(4);
+}
+
+TEST_CASE("ADMM's face pass gives the same bits eight faces at a time (AVX-512) as two" *
+          PLUSHIE_SKIP_UNLESS(AdmmSolver::available_face_lanes() >= 8, "this build or processor has no AVX-512 face pass")) {
+  check_same_bits_as_two_lanes(8);
 }
 
 TEST_CASE("ADMM with pins: the supernodal path's residual form lands where the simplicial path's right-hand side does") {

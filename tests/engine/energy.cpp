@@ -45,7 +45,7 @@ TEST_CASE("tension-field gradient matches finite differences") {
   }
 }
 
-TEST_CASE("tension-field solves are bit-identical for 1 and 2 threads") {
+TEST_CASE("tension-field solves are bit-identical for 1 and 2 threads" * doctest::test_suite("concurrent")) {
   auto solve = [](int threads) {
     Model m = test::pillow(4.0, 0.1);  // about 11k vertices: several chunks per loop
     EnergySolver s;

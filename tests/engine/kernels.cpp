@@ -31,7 +31,7 @@ bool bit_identical(const SimMesh& a, const SimMesh& b) {
 
 }  // namespace
 
-TEST_CASE("kernel results are bit-identical for 1 and 2 threads") {
+TEST_CASE("kernel results are bit-identical for 1 and 2 threads" * doctest::test_suite("concurrent")) {
   for (bool gs : {true, false}) {
     CAPTURE(gs);
     const SimMesh one = run_cycles(1, gs, 40);
@@ -43,7 +43,7 @@ TEST_CASE("kernel results are bit-identical for 1 and 2 threads") {
   }
 }
 
-TEST_CASE("pressure inflates a closed flat pillow to a positive volume") {
+TEST_CASE("pressure inflates a closed flat pillow to a positive volume" * doctest::test_suite("concurrent")) {
   Model m = test::pillow(3.0, 0.3);
   CHECK(std::abs(m.mesh.volume()) < 1e-9);
   PaperCycleSolver solver;
@@ -56,7 +56,7 @@ TEST_CASE("pressure inflates a closed flat pillow to a positive volume") {
   CHECK(v < 3.14159 * 9.0 * 3.0);
 }
 
-TEST_CASE("stretch-only holds after convergence") {
+TEST_CASE("stretch-only holds after convergence" * doctest::test_suite("concurrent")) {
   Model m = test::pillow(3.0, 0.25);
   PaperCycleParams p;
   PaperCycleSolver solver(p);
@@ -74,7 +74,7 @@ TEST_CASE("stretch-only holds after convergence") {
   CHECK(compressed > m.mesh.num_edges() / 20);
 }
 
-TEST_CASE("compressed edges do not pull, stretched ones do") {
+TEST_CASE("compressed edges do not pull, stretched ones do" * doctest::test_suite("concurrent")) {
   Model m = test::pillow(2.0, 0.4);
   SimWorkspace ws;
   ws.resize(m.mesh);
@@ -92,7 +92,7 @@ TEST_CASE("compressed edges do not pull, stretched ones do") {
   CHECK(m.mesh.max_stretch() < s0 - 0.01);  // a uniform shrink is a slow, global mode for local sweeps
 }
 
-TEST_CASE("non-finite positions are reported, not propagated") {
+TEST_CASE("non-finite positions are reported, not propagated" * doctest::test_suite("concurrent")) {
   Model m = test::pillow(2.0, 0.4);
   m.mesh.x[3] = std::numeric_limits<float>::quiet_NaN();
   PaperCycleSolver solver;

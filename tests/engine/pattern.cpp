@@ -231,31 +231,17 @@ TEST_CASE("a pillow compiles into a closed 3D mesh whose rest lengths come from 
   Model m = test::pillow(3.0, 0.5);
   REQUIRE(m.pattern.patches.size() == 2);
   REQUIRE(m.pattern.seams.size() == 2);
-  const SimMesh& s = m.mesh;
-  for (int e = 0; e < s.num_edges(); ++e) CHECK(s.edge_f1[e] >= 0);  // closed: every edge has two faces
+  CHECK(m.validity_problem() == "");  // closed, every pattern edge a 3D edge, seams sewing one 3D vertex
   CHECK(m.pattern.max_seam_mismatch() == doctest::Approx(0.0));
-  // Every pattern edge is a 3D edge, with the pattern's length as its rest length.
-  for (const auto& p : m.pattern.patches) {
-    for (const auto& t : p.triangles()) {
+  // A 3D edge's rest length is its pattern length (on the rim both sides' lengths, which are equal).
+  const SimMesh& s = m.mesh;
+  for (const auto& p : m.pattern.patches)
+    for (const auto& t : p.triangles())
       for (int k = 0; k < 3; ++k) {
-        const int a = p.vertex3d(t[k]), b = p.vertex3d(t[(k + 1) % 3]);
-        bool found = false;
-        for (int j = s.ve_offset[a]; j < s.ve_offset[a + 1]; ++j) {
-          if (s.other_end(s.ve_edge[j]) != b) continue;
-          found = true;
-          CHECK(s.rest[s.ve_edge[j] >> 1] == doctest::Approx((p.uv(t[k]) - p.uv(t[(k + 1) % 3])).norm()).epsilon(1e-5));
-        }
-        CHECK(found);
+        const int32_t e = s.find_edge(p.vertex3d(t[k]), p.vertex3d(t[(k + 1) % 3]));
+        REQUIRE(e >= 0);
+        CHECK(s.rest[e] == doctest::Approx((p.uv(t[k]) - p.uv(t[(k + 1) % 3])).norm()).epsilon(1e-5));
       }
-    }
-  }
-  // Seam sides sew matching 3D vertices.
-  for (const auto& seam : m.pattern.seams) {
-    REQUIRE(seam.sides[0].vertices.size() == seam.sides[1].vertices.size());
-    for (size_t i = 0; i < seam.sides[0].vertices.size(); ++i)
-      CHECK(m.pattern.patch(seam.sides[0].patch).vertex3d(seam.sides[0].vertices[i]) ==
-            m.pattern.patch(seam.sides[1].patch).vertex3d(seam.sides[1].vertices[i]));
-  }
 }
 
 TEST_CASE("update_rest_lengths follows the pattern geometry") {

@@ -77,7 +77,7 @@ TEST_CASE("bad triangles are refused") {
   CHECK_THROWS(m.build_topology());
 }
 
-TEST_CASE("Taubin smoothing flattens a bump, holds pinned vertices and does not depend on the thread count") {
+TEST_CASE("Taubin smoothing flattens a bump, holds pinned vertices and does not depend on the thread count" * doctest::test_suite("concurrent")) {
   // A 21 x 21 grid in the plane with its middle vertex lifted by 1.
   const int n = 21;
   plushie::SimMesh grid;

@@ -12,6 +12,7 @@
 #include "engine/core/cholmod_threads.hpp"
 #include "engine/sim/supernodal_solve.hpp"
 #include "support/fixtures.hpp"
+#include "support/skip.hpp"
 
 using namespace plushie;
 
@@ -39,32 +40,40 @@ Eigen::SparseMatrix<double> pillow_matrix(const SimMesh& m) {
   return K;
 }
 
+// A factor of K as the engine makes it: serial OpenMP inside CHOLMOD (its parallel regions,
+// uninstrumented, would be reported by ThreadSanitizer and take minutes there).
+void factor(Cholesky& chol, const Eigen::SparseMatrix<double>& K) {
+  const CholmodGuard guard;
+  chol.compute(K);
+  REQUIRE(chol.info() == Eigen::Success);
+}
+
+Eigen::MatrixXd random_rhs(Eigen::Index rows) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Eigen::MatrixXd b(rows, 3);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = uni(rng);
+  return b;
+}
+
 }  // namespace
 
-TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same for 1 and 2 threads and with or without AVX2") {
+TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same for 1 and 2 threads" *
+          doctest::test_suite("concurrent")) {
   // A few supernodes (all "top"); thousands in subtrees; then top supernodes split across threads too.
   for (const double edge : {2.5, 0.5, 0.2}) {
     CAPTURE(edge);
     const Model m = test::pillow(10.0, edge);
     const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
     Cholesky chol;
-    {
-      // Serial OpenMP inside CHOLMOD, as in the engine (its parallel regions, uninstrumented, would be
-      // reported by ThreadSanitizer and take minutes there).
-      const CholmodGuard guard;
-      chol.compute(K);
-    }
-    REQUIRE(chol.info() == Eigen::Success);
+    factor(chol, K);
     SupernodalSolve sub;
     REQUIRE(sub.analyze(chol.factor()));
     if (edge < 1.0) CHECK(sub.subtrees() >= 8);
     if (edge < 0.3) CHECK(sub.wide_top() >= 1);
     if (edge < 0.3) CHECK(sub.paneled_top() >= 1);
     if (edge < 1.0) CHECK(sub.inverted_blocks() >= 100);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> uni(-1.0, 1.0);
-    Eigen::MatrixXd b(K.rows(), 3);
-    for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = uni(rng);
+    const Eigen::MatrixXd b = random_rhs(K.rows());
     const Eigen::MatrixXd reference = [&] {
       const CholmodGuard guard;
       return Eigen::MatrixXd(chol.solve(b));
@@ -89,18 +98,33 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     Eigen::MatrixXd correction(K.rows(), 3);
     sub.solve_rounded(chol.factor(), residual.data(), correction.data());
     CHECK((r1 + correction - reference).norm() < 0.05 * err * reference.norm());  // measured 2e-5 to 5e-3
-    // The kernels compiled for AVX2 and for the baseline instruction set: the same bits, both factors.
-    if (sub.wide_lanes()) {
-      SupernodalSolve narrow;
-      narrow.set_wide_lanes(false);
-      REQUIRE(!narrow.wide_lanes());
-      REQUIRE(narrow.analyze(chol.factor()));
-      narrow.read_values(chol.factor(), true);
-      Eigen::MatrixXd xn(K.rows(), 3), rn(K.rows(), 3);
-      narrow.solve(chol.factor(), b.data(), xn.data());
-      narrow.solve_rounded(chol.factor(), b.data(), rn.data());
-      CHECK(xn == x1);
-      CHECK(rn == r1);
+  }
+}
+
+TEST_CASE("the supernodal substitutions give the same bits with the AVX2 kernels as with the baseline's" *
+          PLUSHIE_SKIP_UNLESS(SupernodalSolve::wide_lanes_available(), "this build or processor has no AVX2 substitutions")) {
+  for (const double edge : {2.5, 0.5, 0.2}) {
+    CAPTURE(edge);
+    const Model m = test::pillow(10.0, edge);
+    const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
+    Cholesky chol;
+    factor(chol, K);
+    const Eigen::MatrixXd b = random_rhs(K.rows());
+    SupernodalSolve wide, narrow;
+    narrow.set_wide_lanes(false);
+    REQUIRE(wide.wide_lanes());
+    REQUIRE(!narrow.wide_lanes());
+    for (SupernodalSolve* s : {&wide, &narrow}) {
+      REQUIRE(s->analyze(chol.factor()));
+      s->read_values(chol.factor(), true);
     }
+    Eigen::MatrixXd xw(K.rows(), 3), rw(K.rows(), 3), xn(K.rows(), 3), rn(K.rows(), 3);
+    wide.solve(chol.factor(), b.data(), xw.data());
+    wide.solve_rounded(chol.factor(), b.data(), rw.data());
+    narrow.solve(chol.factor(), b.data(), xn.data());
+    narrow.solve_rounded(chol.factor(), b.data(), rn.data());
+    CHECK(xn == xw);
+    CHECK(rn == rw);
+    CHECK((K * xw - b).norm() < 1e-9 * b.norm());
   }
 }

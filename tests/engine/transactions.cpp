@@ -4,11 +4,13 @@
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "engine/core/error.hpp"
 #include "engine/io/export.hpp"
 #include "engine/op/params.hpp"
 #include "engine/op/runner.hpp"
+#include "ops/create/create.hpp"
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
 
@@ -33,7 +35,7 @@ Model created_document() {
   return m;
 }
 
-// Applies one op to a copy of doc as the CLI does; returns whether it failed.
+// Applies one op to doc as the CLI does; returns whether it failed.
 bool apply(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, const RunOptions& opt = {}) {
   try {
     OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
@@ -46,6 +48,18 @@ bool apply(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, co
     return true;
   } catch (const Cancelled&) {
     return true;
+  }
+}
+
+// The InputError message that refuses j on doc, or nothing when the op was accepted (or failed otherwise).
+std::optional<std::string> refusal(Model& doc, const OperationRegistry& reg, const nlohmann::json& j) {
+  try {
+    OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
+    auto op = reg.make(j.at("op").get<std::string>(), in);
+    run_operation(doc, *op, {});
+    return std::nullopt;
+  } catch (const InputError& e) {
+    return std::string(e.what());
   }
 }
 
@@ -101,7 +115,7 @@ class SettlingOperation final : public Operation {
 
 }  // namespace
 
-TEST_CASE("a fit that asks to settle gets its work done beside the solver, and then fits again") {
+TEST_CASE("a fit that asks to settle gets its work done beside the solver, and then fits again" * doctest::test_suite("concurrent")) {
   Model doc;
   doc.edge_length = 0.5;
   SettlingOperation op(false);
@@ -120,7 +134,7 @@ TEST_CASE("a fit that asks to settle gets its work done beside the solver, and t
   CHECK(rep.cycles > cycles_at_first_fit);       // the solver went on from the first fit's equilibrium
 }
 
-TEST_CASE("work while settling that fails leaves the document as it was") {
+TEST_CASE("work while settling that fails leaves the document as it was" * doctest::test_suite("concurrent")) {
   Model doc;
   doc.edge_length = 0.5;
   const std::string before = snapshot(doc);
@@ -130,33 +144,39 @@ TEST_CASE("work while settling that fails leaves the document as it was") {
   CHECK(snapshot(doc) == before);
 }
 
-TEST_CASE("bad input to any registered operation leaves the document bit for bit") {
+TEST_CASE("every registered operation refuses its own table of bad inputs, and the document stays bit for bit" *
+          doctest::test_suite("concurrent")) {
   const OperationRegistry reg = ops::default_registry();
-  const std::vector<nlohmann::json> extras = {
-      nlohmann::json::object(),
-      {{"stroke", 5}},
-      {{"stroke", {{0, 0}, {0, 0}, {0, 0}}}},
-      {{"stroke", {{0, 0}, {1, 1}, {2, 2}, {3, 3}}}},
-      {{"stroke", {{0, 0}, {10, 10}, {10, 0}, {0, 10}}}},
-      {{"stroke", {{0, 0}, {1, 0}, {1, 1}}}, {"bogus", true}},
-      {{"stroke", {{0, 0}, {1, 0}, {1, 1}}}, {"view", "up"}},
-      {{"stroke", {{0, 0}, {1e5, 0}, {1, 1}}}},
-  };
-  for (const Model& start : {Model{}, created_document()}) {
-    for (const auto& entry : reg.entries()) {
-      for (const auto& extra : extras) {
-        nlohmann::json j = extra;
-        j["op"] = entry.name;
-        CAPTURE(j.dump());
-        Model doc = start;
-        const std::string before = snapshot(doc);
-        if (apply(doc, reg, j)) CHECK(snapshot(doc) == before);
+  REQUIRE(!reg.entries().empty());
+  const Model empty, created = created_document();
+  // Inputs no operation may take: no fields at all, a field no operation knows.
+  const std::vector<Refusal> any = {{Refusal::On::EmptyCanvas, "{}", ""},
+                                    {Refusal::On::Model, "{}", ""},
+                                    {Refusal::On::Model, R"({"bogus-field": 1})", ""}};
+  for (const auto& entry : reg.entries()) {
+    CAPTURE(entry.name);
+    REQUIRE_MESSAGE(!entry.refusals.empty(), entry.name << " registers no inputs it must refuse");
+    std::vector<Refusal> table = any;
+    table.insert(table.end(), entry.refusals.begin(), entry.refusals.end());
+    for (const Refusal& r : table) {
+      nlohmann::json j = nlohmann::json::parse(r.fields);
+      j["op"] = entry.name;
+      const bool on_model = r.on == Refusal::On::Model;
+      const std::string where = on_model ? "on a model" : "on an empty canvas";
+      Model doc = on_model ? created : empty;
+      const std::string before = snapshot(doc);
+      const std::optional<std::string> why = refusal(doc, reg, j);
+      CHECK_MESSAGE(why.has_value(), entry.name << " accepted " << j.dump() << " " << where);
+      if (why) {
+        CHECK_MESSAGE(why->find(r.says) != std::string::npos,
+                      entry.name << " refused " << j.dump() << " with \"" << *why << "\", which does not say \"" << r.says << "\"");
       }
+      CHECK(snapshot(doc) == before);
     }
   }
 }
 
-TEST_CASE("an operation cancelled half-way changes nothing") {
+TEST_CASE("an operation cancelled half-way changes nothing" * doctest::test_suite("concurrent")) {
   const OperationRegistry reg = ops::default_registry();
   Model doc;
   doc.edge_length = 0.5;
@@ -173,7 +193,7 @@ TEST_CASE("an operation cancelled half-way changes nothing") {
   CHECK(snapshot(doc) == before);
 }
 
-TEST_CASE("a simulation that goes non-finite is rolled back with an error that says so") {
+TEST_CASE("a simulation that goes non-finite is rolled back with an error that says so" * doctest::test_suite("concurrent")) {
   Model doc;
   doc.edge_length = 0.8;
   const std::string before = snapshot(doc);

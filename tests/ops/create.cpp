@@ -33,8 +33,9 @@ Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}
   return o;
 }
 
-// Everything interface.md requires of every output.
+// Everything docs/interface.md requires of every output, and the model's own invariants.
 void check_pattern_invariants(const Model& m) {
+  CHECK(m.validity_problem() == "");
   CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
   CHECK(m.pattern.max_seam_mismatch() <= 0.01);
   for (const auto& p : m.pattern.patches) {
@@ -241,6 +242,7 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
     REQUIRE(r.reports.size() == 1);
     const auto& rep = r.reports[0];
     CHECK(rep.converged);
+    CHECK(rep.iterations <= 15);  // the paper reports about 20 (measured: bear 4, fish 11, star 3)
     // Where the shape is realizable the rim lies on the stroke: the mean gap is well under 1% of the size.
     const Polyline2 stroke = prepare_silhouette(params::read_stroke(
         load_design_file(test::source_path(name)).ops[0], "stroke", "$"));
@@ -361,7 +363,7 @@ class WithoutSettlingWork final : public Operation {
 };
 }  // namespace
 
-TEST_CASE("the fine level meshed while the coarse shape settles is the one refine() makes itself") {
+TEST_CASE("the fine level meshed while the coarse shape settles is the one refine() makes itself" * doctest::test_suite("concurrent")) {
   CreateParams params;
   params.coarse_vertices = 300;
   CreateOperation beside(test::circle(10.0, 200), View{}, params);
@@ -433,7 +435,8 @@ TEST_CASE("a sharp concavity is reported, not looped on") {
     s.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   const Outcome o = create(s, 0.9);
-  CHECK(o.report.iterations <= CreateParams{}.max_iterations);
+  // It stops on its own rule (the gap stopped closing), not on the fit's cap on steps (measured: 19 of 20).
+  CHECK(o.report.iterations < CreateParams{}.max_iterations);
   check_pattern_invariants(o.model);
   REQUIRE_FALSE(o.report.converged);
   CHECK(o.report.note.find("not realizable") != std::string::npos);
@@ -451,7 +454,7 @@ TEST_CASE("create needs an empty canvas and leaves a failed document untouched")
   CHECK(o.model.pattern.patches.size() == before.pattern.patches.size());
 }
 
-TEST_CASE("the runner reports intermediate shapes and can be cancelled") {
+TEST_CASE("the runner reports intermediate shapes and can be cancelled" * doctest::test_suite("concurrent")) {
   Model m;
   m.edge_length = 0.5;
   CreateOperation op(test::circle(3.0, 40), View{});

@@ -1,5 +1,6 @@
 #pragma once
 // Shared test fixtures: circle strokes, a pillow model and its measures, temporary folders, file reading.
+// Engine tests build their meshes here, without any operation.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -11,7 +12,7 @@
 
 #include "engine/core/model.hpp"
 #include "engine/geom/polyline.hpp"
-#include "ops/create/create.hpp"
+#include "engine/surgery/two_sided.hpp"
 
 namespace plushie::test {
 
@@ -24,18 +25,8 @@ inline Polyline2 circle(double r, int n, Eigen::Vector2d c = {0, 0}) {
   return p;
 }
 
-// A flat two-disc pillow of cut radius `radius` (the create operation's construct, without fitting, and
-// without the pattern's allowance for the inflation's shrink).
-inline Model pillow(double radius, double edge_length) {
-  Model m;
-  m.edge_length = edge_length;
-  ops::CreateParams as_cut;
-  as_cut.inflated_size = 1.0;
-  as_cut.coarse_vertices = 0;  // the flat pillow at the asked resolution, not create's coarse first fit
-  ops::CreateOperation op(circle(radius, 64), View{}, as_cut);
-  op.construct(m);
-  return m;
-}
+// A flat two-disc pillow of cut radius `radius` (the engine's two-sided pattern, no operation).
+inline Model pillow(double radius, double edge_length) { return flat_pillow(circle(radius, 64), edge_length); }
 
 // Largest distance from the axis, full height and enclosed volume of a pillow made in the xy-plane, and
 // how far its seam is from a circle: (largest - smallest distance of a seam vertex from the axis) / mean.
