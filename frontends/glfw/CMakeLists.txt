@@ -17,5 +17,15 @@ add_library(plushie_gui_display subdivision.cpp)
 target_include_directories(plushie_gui_display PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_gui_display PUBLIC plushie_engine PRIVATE plushie_osd)
 
-add_executable(plushie-gui main.cpp renderer.cpp)
+add_executable(plushie-gui
+  main.cpp            # main(): the window and the frame loop
+  args.cpp            # the command line
+  window.cpp          # the GLFW window, its GL context, ImGui's backends
+  app.cpp             # the window's state, GLFW input, textures and piece shapes
+  view3d.cpp          # the 3D view and what is drawn over it
+  view2d.cpp          # the 2D pattern view, the printable pages, the splitter
+  panels.cpp          # toolbar, status line, dialogs
+  replay_driver.cpp   # --replay, screenshots, --save / --export
+  frame_stats.cpp     # frame timing, --frame-stats
+  renderer.cpp)
 target_link_libraries(plushie-gui PRIVATE plushie_designer plushie_gui_display plushie_print glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB)
