@@ -10,7 +10,8 @@ build="$root/build-fuzz"
 PLUSHIE_FUZZ_DEPS=1 bash "$root/tools/deps.sh"
 if [ ! -f "$build/build.ninja" ]; then
   CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DPLUSHIE_BUILD_FUZZERS=ON -DPLUSHIE_BUILD_TESTS=OFF -DPLUSHIE_BUILD_PERF=OFF -DPLUSHIE_BUILD_GUI=OFF
+    -DPLUSHIE_BUILD_FUZZERS=ON -DPLUSHIE_BUILD_TESTS=OFF -DPLUSHIE_BUILD_PERF=OFF -DPLUSHIE_BUILD_GUI=OFF \
+    -DPLUSHIE_CHECK_INVARIANTS=ON
 fi
 cmake --build "$build" --target fuzz_design fuzz_create fuzz_print
 mkdir -p "$build/corpus-design" "$build/corpus-create" "$build/corpus-print" "$build/findings"

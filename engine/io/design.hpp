@@ -1,5 +1,5 @@
 #pragma once
-// The design file (shared/interface.md, the outside contract):
+// The design file (docs/interface.md, the outside contract):
 //   {"plushie": 1, "edge_length": cm (optional), "ops": [ {...}, ... ], "print": {...} (optional),
 //    "textures": [ {"patch": id, "image": path}, ... ] (optional)}.
 // parse_design checks the envelope; each op's own fields are checked by its plugin when it is built.

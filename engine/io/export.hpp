@@ -1,5 +1,5 @@
 #pragma once
-// The outputs of the outside contract (shared/interface.md): model.obj, pattern.json, report.json (pattern.svg
+// The outputs of the outside contract (docs/interface.md): model.obj, pattern.json, report.json (pattern.svg
 // and the other printable outputs come from engine/print). Each is produced as a string first; write_outputs then writes them beside their final names and renames them into place, so a
 // failure never leaves a half-written file in the output folder.
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// The headless command line (shared/interface.md, the outside contract):
+// The headless command line (docs/interface.md, the outside contract):
 // `plushie run DESIGN.json --out DIR [--threads N] [--solver NAME]`,
 // `plushie demo [--out DIR]`, `--help`, `--version`. Kept apart from main() so tests call it directly.
 #include <iosfwd>
