@@ -16,6 +16,11 @@ add_library(plushie_engine
   sim/tension_field.cpp
   sim/energy_solver.cpp
   sim/admm_solver.cpp
+  sim/admm_system.cpp
+  sim/admm_transfer.cpp
+  sim/admm_face_pass.cpp
+  sim/admm_faces_w4.cpp
+  sim/admm_faces_w8.cpp
   sim/supernodal_solve.cpp
   op/registry.cpp
   op/params.cpp
@@ -27,10 +32,15 @@ target_include_directories(plushie_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_engine PUBLIC TBB::tbb Eigen3::Eigen OpenMeshCore nlohmann_json::nlohmann_json)
 target_link_libraries(plushie_engine PRIVATE plushie_cholmod)
 target_compile_definitions(plushie_engine PUBLIC _USE_MATH_DEFINES)
-# The face pass's AVX-512 lanes must not fuse multiplies and adds (AVX-512 has FMA, AVX2 and SSE2 as
-# targeted here do not): then every width gives the same bits (docs/solver.md).
+# The face pass gives every face the same bits at every width (docs/solver.md): its units are compiled
+# without fused multiply-adds (AVX-512 has FMA; the baseline and AVX2 as targeted here do not), and each
+# wide width in a unit of its own for its instruction set (GCC and clang alike).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  set_source_files_properties(sim/admm_solver.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  set_source_files_properties(sim/admm_face_pass.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    set_source_files_properties(sim/admm_faces_w4.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+    set_source_files_properties(sim/admm_faces_w8.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off")
+  endif()
 endif()
 
 find_package(PkgConfig REQUIRED)

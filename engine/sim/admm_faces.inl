@@ -1,14 +1,13 @@
 // The ADMM face pass's lane-generic code, included by stretch_projection.hpp for the baseline instruction
-// set and by admm_solver.cpp twice more, under `#pragma GCC target("avx2")` and `("avx512f")`, each time
-// inside its own namespace (so that the compilations never merge), after a `Lanes<V>` for each vector
-// type V.
+// set and again by admm_faces_w4.cpp (AVX2) and admm_faces_w8.cpp (AVX-512), each in its own
+// compilation unit and anonymous namespace (so that the compilations never merge), after a `Lanes<V>`
+// for each vector type V.
 //
 // Reads:  FaceData's tri, x, area, b (and z, u); writes per face its own slots of z, u, rhs_out and
 //         force_out. Why the result does not depend on the thread count nor on the vector width: every face
 //         writes only its own slots, and every operation acts lane by lane as on a double (no fused
-//         multiply-add: AVX2 without FMA, and admm_solver.cpp compiled with -ffp-contract=off for
-//         AVX-512), so a face gets the same bits alone or in two, four or eight lanes; the sums add the
-//         lanes in face order.
+//         multiply-add: the face pass's units are compiled with -ffp-contract=off), so a face gets the
+//         same bits alone or in two, four or eight lanes; the sums add the lanes in face order.
 
 // clamp_stretch() for one face (V = double) or two (V = Vec2), without branches: every case is computed
 // and the right one selected (a discarded lane may divide by zero), so its result for a face is

@@ -16,7 +16,7 @@ namespace plushie {
 // map that scales w's right singular vectors by k_i = min(1, smax / s_i). P is written with the Gram
 // matrix G = w^T w itself (v1 v1^T = (G - l2 I) / (l1 - l2)), so no eigenvector is normalized: per taut
 // face two or three square roots and one division instead of four and three, and fewer unpredictable
-// branches: the 200k pillow's face pass 12.1-12.3 ms instead of 14.3-14.5 (plushie_bench --iteration).
+// branches than an eigen-decomposition (docs/performance.md, the face pass).
 inline void clamp_stretch(const double w0[3], const double w1[3], double smax, double z0[3], double z1[3]) {
   const double a = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
   const double b = w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2];
@@ -84,18 +84,7 @@ using Vec2 = double __attribute__((vector_size(16)));
 template <class V>
 struct Lanes;
 
-template <>
-struct Lanes<double> {
-  static constexpr int n = 1;
-  static double splat(double v) { return v; }
-  static double load(const double* p, std::size_t) { return *p; }
-  static double gather(const double* const p[1]) { return *p[0]; }
-  static void store(double* p, std::size_t, double v) { *p = v; }
-  static double get(double v, int) { return v; }
-  static double sqrt(double v) { return std::sqrt(v); }
-  static double max0(double v) { return std::max(0.0, v); }
-  static double select(bool m, double a, double b) { return m ? a : b; }
-};
+#include "engine/sim/admm_lanes_scalar.inl"
 
 template <>
 struct Lanes<Vec2> {
@@ -122,7 +111,8 @@ struct Lanes<Vec2> {
 };
 
 // clamp_stretch_lanes() and face_range(): the face pass's lane-generic code (admm_faces.inl), here for
-// the baseline instruction set; admm_solver.cpp includes it a second time for AVX2.
+// the baseline instruction set; admm_faces_w4.cpp and admm_faces_w8.cpp include it again for AVX2 and
+// AVX-512, each in a compilation unit of its own.
 #include "engine/sim/admm_faces.inl"
 
 }  // namespace plushie
