@@ -1,9 +1,24 @@
 // The substitutions' kernels (supernodal_solve.cpp), included by it twice: for the baseline instruction
-// set and once more under `#pragma GCC target("avx2")`, each time inside its own namespace (so that the two
-// compilations never merge). Without FMA: the two give the same bits.
+// set and once more for AVX2 (GCC's `#pragma GCC target("avx2")`, clang's attribute pragma), each time
+// inside its own namespace (so that the two compilations never merge). Without FMA: the two give the same
+// bits.
 //
 // Reads and writes what supernodal_solve.cpp's header says; why the result does not depend on the thread
 // count is said there too.
+
+// V4's loads (from doubles, or from floats widened) and its lanes' sum, in a fixed order; defined here so
+// that each compilation of the kernels has its own, for its own instruction set.
+__attribute__((always_inline)) inline V4 load4(const double* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+__attribute__((always_inline)) inline V4 load4(const float* p) {
+  float __attribute__((vector_size(16))) f;
+  std::memcpy(&f, p, sizeof f);
+  return __builtin_convertvector(f, V4);
+}
+__attribute__((always_inline)) inline double lane_sum(V4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // The diagonal block's forward solve: z[d][0, ncols) <- L11^-1 z[d].
 // inv: the block's inverse diagonal (a multiplication instead of a division on each column's critical path).

@@ -35,8 +35,10 @@
 
 #include "engine/core/parallel.hpp"
 
-// The AVX2 kernels need GCC's target pragma (clang, which builds the fuzzers, ignores it).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// The AVX2 kernels: the same code under GCC's target pragma, or clang's attribute pragma, which gives
+// every function of the kernels the same target (not the headers' functions they call, which stay
+// baseline; the kernels call nothing of theirs that computes).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define PLUSHIE_AVX2_SUBSTITUTION 1
 #endif
 
@@ -72,21 +74,11 @@ inline bool inverted_block(int ncols, int nsrow) {
 
 // Four doubles in one value: GCC's vector extension, two SSE2 registers on the baseline instruction set
 // and one AVX register where the caller's target has it; every operation acts lane by lane, as on doubles.
-// Always inlined, so that no V4 crosses a call: GCC's warning about the ABI of AVX values passed without
-// AVX (-Wpsabi, at every baseline call) is off for this file.
+// Its loads and sums are the kernels' own (supernodal_kernels.inl), always inlined, so that no V4 crosses
+// a call: GCC's warning about the ABI of AVX values passed without AVX (-Wpsabi, at every baseline call)
+// is off for this file.
 #pragma GCC diagnostic ignored "-Wpsabi"
 using V4 = double __attribute__((vector_size(32)));
-__attribute__((always_inline)) inline V4 load4(const double* p) {
-  V4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-__attribute__((always_inline)) inline V4 load4(const float* p) {
-  float __attribute__((vector_size(16))) f;
-  std::memcpy(&f, p, sizeof f);
-  return __builtin_convertvector(f, V4);
-}
-__attribute__((always_inline)) inline double lane_sum(V4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
 // One supernode's right-hand sides as three contiguous arrays (x, y, z): the inner loops then run over
 // contiguous memory (and vectorize) instead of over scattered rows of w. Not cleared: every kernel
@@ -125,14 +117,22 @@ namespace base {
 }  // namespace
 
 #if defined(PLUSHIE_AVX2_SUBSTITUTION)
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 namespace {
 namespace avx2 {
 #include "engine/sim/supernodal_kernels.inl"
 }  // namespace avx2
 }  // namespace
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 #endif
 
 namespace {
