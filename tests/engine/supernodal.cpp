@@ -48,6 +48,14 @@ void factor(Cholesky& chol, const Eigen::SparseMatrix<double>& K) {
   REQUIRE(chol.info() == Eigen::Success);
 }
 
+// A pillow of radius 10 cm at an edge length, its matrix and the matrix's factor.
+struct PillowSystem {
+  Model m;
+  Eigen::SparseMatrix<double> K;
+  Cholesky chol;
+  explicit PillowSystem(double edge) : m(test::pillow(10.0, edge)), K(pillow_matrix(m.mesh)) { factor(chol, K); }
+};
+
 Eigen::MatrixXd random_rhs(Eigen::Index rows) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -63,10 +71,9 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
   // A few supernodes (all "top"); thousands in subtrees; then top supernodes split across threads too.
   for (const double edge : {2.5, 0.5, 0.2}) {
     CAPTURE(edge);
-    const Model m = test::pillow(10.0, edge);
-    const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
-    Cholesky chol;
-    factor(chol, K);
+    const PillowSystem sys(edge);
+    const Eigen::SparseMatrix<double>& K = sys.K;
+    const Cholesky& chol = sys.chol;
     SupernodalSolve sub;
     REQUIRE(sub.analyze(chol.factor()));
     if (edge < 1.0) CHECK(sub.subtrees() >= 8);
@@ -105,10 +112,9 @@ TEST_CASE("the supernodal substitutions give the same bits with the AVX2 kernels
           PLUSHIE_SKIP_UNLESS(SupernodalSolve::wide_lanes_available(), "this build or processor has no AVX2 substitutions")) {
   for (const double edge : {2.5, 0.5, 0.2}) {
     CAPTURE(edge);
-    const Model m = test::pillow(10.0, edge);
-    const Eigen::SparseMatrix<double> K = pillow_matrix(m.mesh);
-    Cholesky chol;
-    factor(chol, K);
+    const PillowSystem sys(edge);
+    const Eigen::SparseMatrix<double>& K = sys.K;
+    const Cholesky& chol = sys.chol;
     const Eigen::MatrixXd b = random_rhs(K.rows());
     SupernodalSolve wide, narrow;
     narrow.set_wide_lanes(false);
