@@ -2,8 +2,8 @@
 // Storage for the solvers' large per-face and per-factor arrays (tens of megabytes at 200k vertices),
 // backed by transparent huge pages where the kernel offers them on request (madvise mode): the first
 // touch of a fresh 4 KiB page is a page fault, and on virtual machines like the project's measuring ones
-// those faults cost as much as the arithmetic that fills the array (about 3 ms per MB measured;
-// docs/solver.md, "Memory"). Smaller arrays come from the ordinary allocator. A HugeVector's resize()
+// those faults cost as much as the arithmetic that fills the array (docs/solver.md, "Memory and
+// locality"). Smaller arrays come from the ordinary allocator. A HugeVector's resize()
 // does not zero what it adds: fill it before reading.
 #include <sys/mman.h>
 

@@ -49,8 +49,9 @@ struct AdmmParams {
   // a seam; without it the seam of a balloon-film pillow has no stiffness against scalloping and fins.
   double seam_bending = 1e-5;
   // Over-relaxation alpha of a cold start (Boyd et al. 2011, 3.4.3): the z and u updates use
-  // alpha F(x) + (1 - alpha) z_old. 1.5 takes 70 iterations where plain ADMM (1) takes 100 from the flat
-  // pillows; 1.7 and above stall. A warm reset runs plain ADMM, which gets there sooner from nearby.
+  // alpha F(x) + (1 - alpha) z_old. 1.5 takes about a third fewer iterations than plain ADMM (1) from
+  // a flat pattern (docs/solver.md); 1.7 and above stall. A warm reset runs plain ADMM, which gets there
+  // sooner from nearby.
   double over_relaxation = 1.5;
   // The substitutions read the factor's values rounded to float (half the memory traffic, the
   // substitutions' bound) and solve for the correction of the last iterate, K dx = b - K x_k: the

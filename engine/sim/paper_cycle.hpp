@@ -9,9 +9,7 @@
 // vertex by the same fraction of an edge at any mesh size.
 //
 // Why a projection at the end: at the cycle's equilibrium each pressure step is undone by the edge step,
-// which needs a residual stretch roughly proportional to alpha (measured on the first bear example at
-// 1.4k vertices: 15% at alpha = 1% of an edge, 8.7% at 0.64%, 3.1% at 0.17%, 1.8% at 0.09%, the last
-// after 3,300 cycles; docs/solver.md). The
+// which needs a residual stretch roughly proportional to alpha (docs/solver.md gives the figures). The
 // stuffed shape is the limit alpha -> 0. Reaching it by shrinking alpha is slow, because the shape creeps
 // by at most alpha per cycle; instead, once the cycle has converged, stretch sweeps without pressure
 // (over-relaxed, `projection_beta`) pull the over-long edges back until none exceeds stretch_limit. On the

@@ -27,7 +27,7 @@ struct SimWorkspace {
 };
 
 // Grain sizes of the parallel loops: below these a range runs on one thread (at the paper's 2k vertices
-// two threads were slower than one with grains of 1024: 0.49 vs 0.43 ms per cycle).
+// two threads with smaller grains were slower than one; docs/performance.md).
 inline constexpr int32_t kVertexGrain = 4096;
 inline constexpr int32_t kEdgeGrain = 8192;
 inline constexpr int32_t kFaceGrain = 8192;
