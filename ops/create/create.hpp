@@ -52,17 +52,62 @@ class CreateOperation final : public Operation {
   int remeshes() const { return remeshes_; }  // fit steps that meshed the patch afresh, the refinement included
 
  private:
+  // --- The first mesh and the fit's end (create.cpp) ---
   // Puts the two sides into the model (install_two_sided: the old patches and seams replaced under the
   // same ids, positions set, compiled) and resets the fit's per-mesh state.
   void install(Model& model, TwoSided sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world);
+  // Starts a level's fit (the first mesh, the fine level): its own iteration count, stall test and gains.
+  void start_level();
+  // Ends the fit: converged when why is empty (within tolerance) or the gap is small enough to call the
+  // shape realized; otherwise the note says where the stroke could not be reached.
+  FitStatus finish(FitStatus st, const std::string& why) const;
   // The width of the stroke's part whose tip is at `tip`, as the largest circle inside it within reach
   // of the tip (a broad part: about 2 x reach).
   double part_width(const Eigen::Vector2d& tip, double reach) const;
-  // The fine level's outline: the fitted coarse outline at the fine spacing, low-passed.
-  Polyline2 fine_outline(const Pattern& pattern) const;
-  // Ends the coarse level: meshes the fitted outline at the design's edge length (or takes the mesh
-  // while_settling() made), and the fit goes on there.
-  FitStatus refine(Model& model, FitStatus st);
+
+  // --- A fit step, in the order fit_step() takes them (fit.cpp) ---
+  struct FitMove;  // the move a step makes of the front patch (create_detail.hpp)
+  // One fit iteration: measure, decide whether to stop, work out the move and apply it.
+  FitStatus fit_step(Model& model);
+  // The simulated rim seen in the view, rigidly aligned with the stroke (align_rigidly).
+  Polyline2 aligned_rim(const Model& model);
+  // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
+  void align_rigidly(Polyline2& rim2d);
+  // Moves the mesh by that transform (once, when the fit is done).
+  void apply_alignment(Model& model) const;
+  // Each rim vertex's signed gap to the stroke (> 0: grow) and the fit error from them.
+  FitStatus measure_gaps(const Polyline2& rim2d, std::vector<double>& gap);
+  // The gaps the other way, from the stroke to the rim: grows the rim vertex nearest to a stroke point
+  // the rim has not reached, and counts that distance in the largest gap.
+  void add_unreached_stroke(const Polyline2& rim2d, FitStatus& st, std::vector<double>& gap);
+  // The pattern is meshed coarser than the design's edge length (a fine design's first level).
+  bool coarse_level() const;
+  // Ends this level: the fit (finish()), or on the coarse level a step that asks to settle, then refines.
+  FitStatus end_level(FitStatus st, const std::string& why);
+  // Converged, stalled or out of iterations: the level's end; nothing while the fit goes on.
+  std::optional<FitStatus> decide_end(const FitStatus& st);
+  // The gaps low-passed along the outline (the simulated rim wrinkles where the cloth is compressed).
+  std::vector<double> smooth_gaps(const std::vector<Eigen::Vector2d>& outline0, const std::vector<double>& gap) const;
+  // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
+  void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
+  // Each outline vertex's move: along its outward normal by its step, smoothed every few iterations,
+  // the vertices kept at their arc-length spacing.
+  std::vector<Eigen::Vector2d> outline_move(const std::vector<Eigen::Vector2d>& outline0, const std::vector<double>& step) const;
+  // Takes the move's uniform part (growth about the centroid) out as a scaling of the whole patch, the
+  // relaxation's start; the second step's growth corrected by the gain the first showed.
+  void split_uniform(FitMove& m);
+
+  // --- Applying the move (apply_move.cpp) ---
+  // The patch with its outline at `outline`, the interior relaxed by equation 4 from m.base.
+  std::vector<Eigen::Vector2d> relaxed(const FitMove& m, const std::vector<Eigen::Vector2d>& outline) const;
+  // Tries the move, held back where it breaks the patch, and takes the first try that keeps it (or
+  // remeshes); nothing when every try breaks it.
+  std::optional<FitStatus> apply_move(Model& model, FitMove& m, const FitStatus& st);
+  // Takes a step's patch into the model: the front's new positions, the back mirrored, the 3D shape
+  // scaled by the growth, the rest lengths updated.
+  FitStatus commit_step(Model& model, const std::vector<Eigen::Vector2d>& uv, const std::vector<double>& scale, FitStatus st);
+
+  // --- Meshing afresh (remesh.cpp) ---
   // A fresh mesh of the patch and its two sides, before it is placed in the model.
   struct FreshMesh {
     PlanarMesh pm;
@@ -77,25 +122,20 @@ class CreateOperation final : public Operation {
   // vertex's place in the old patch as the step moved it (moved_uv: the old front vertices). from_coarser:
   // refine()'s finer mesh, whose start is smoothed.
   bool place(Model& model, FreshMesh fresh, const std::vector<Eigen::Vector2d>& moved_uv, bool from_coarser);
-  // Scales the outline moves (the smoothed gaps, one per rim vertex) down where the last step overshot.
-  void damp_oscillations(const Polyline2& rim2d, std::vector<double>& step);
-  // Updates the view-plane rigid transform that best maps the rim onto the stroke and applies it to rim2d.
-  void align_rigidly(Polyline2& rim2d);
-  // Moves the mesh by that transform (once, when the fit is done).
-  void apply_alignment(Model& model) const;
-  FitStatus fit_step(Model& model);
-  // Ends the fit: converged when why is empty (within tolerance) or the gap is small enough to call the
-  // shape realized; otherwise the note says where the stroke could not be reached.
-  FitStatus finish(FitStatus st, const std::string& why) const;
+  // The fine level's outline: the fitted coarse outline at the fine spacing, low-passed.
+  Polyline2 fine_outline(const Pattern& pattern) const;
+  // Ends the coarse level: meshes the fitted outline at the design's edge length (or takes the mesh
+  // while_settling() made), and the fit goes on there.
+  FitStatus refine(Model& model, FitStatus st);
 
+  // --- The stroke and the fit's target ---
   Polyline2 silhouette_;  // prepared stroke, view-plane cm, CCW
   View view_;
   CreateParams params_;
   double size_ = 0.0;     // the silhouette's bounding-box diagonal
   std::unique_ptr<PolygonDistance> target_;
-  bool settled_ = false;  // the coarse level's end asked to settle: the next fit refines
-  // The fine level's mesh as while_settling() made it (empty inside: the outline could not be meshed).
-  std::optional<std::optional<FreshMesh>> fine_mesh_;
+
+  // --- The mesh now ---
   std::vector<int32_t> rim_;  // front patch outline (CCW), = back patch vertex ids, = 3D ids
   std::vector<double> rim_spacing_;  // arc-length fraction of each outline vertex when meshed
   std::vector<double> tri_area0_;    // front patch triangle areas when meshed, in triangles() order
@@ -106,15 +146,22 @@ class CreateOperation final : public Operation {
   double fine_pattern_edge_ = 0.0;  // ... and at the design's edge_length
   double cloth_edge_ = 0.0;         // the design's edge_length (3D, cm)
   int remeshes_ = 0;
+
+  // --- The coarse level's end ---
+  bool settled_ = false;  // the coarse level's end asked to settle: the next fit refines
+  // The fine level's mesh as while_settling() made it (empty inside: the outline could not be meshed).
+  std::optional<std::optional<FreshMesh>> fine_mesh_;
+
+  // --- What one fit step leaves the next ---
   Polyline2 last_rim_;  // the last step's aligned rim, its smoothed gaps and the gains they were moved by
   std::vector<double> last_step_, last_gain_;
   int iteration_ = 0;
   double best_mean_ = INFINITY;
   int since_best_ = 0;
   double last_uniform_demand_ = 0.0, last_uniform_move_ = 0.0;  // the last step's uniform growth, cm
-  Eigen::Vector2d worst_point_{0, 0};
+  Eigen::Vector2d worst_point_{0, 0};  // view-plane position of the largest gap in the last fit
   Eigen::Matrix2d align_rot_ = Eigen::Matrix2d::Identity();  // view plane: p -> align_rot_ p + align_shift_
-  Eigen::Vector2d align_shift_ = Eigen::Vector2d::Zero();  // view-plane position of the largest gap in the last fit
+  Eigen::Vector2d align_shift_ = Eigen::Vector2d::Zero();
 };
 
 void register_create(OperationRegistry& registry);
