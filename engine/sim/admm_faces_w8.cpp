@@ -9,6 +9,8 @@
 #if defined(__x86_64__)
 #include <immintrin.h>
 
+#include <utility>
+
 namespace plushie {
 namespace {
 namespace w8 {  // named: the baseline's face_range in plushie stays out of its lookups
