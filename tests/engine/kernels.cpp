@@ -29,7 +29,83 @@ bool bit_identical(const SimMesh& a, const SimMesh& b) {
   return a.x == b.x && a.y == b.y && a.z == b.z;
 }
 
+// A regular tetrahedron about the origin, faces counter-clockwise seen from outside: corners (1, 1, 1),
+// (1, -1, -1), (-1, 1, -1), (-1, -1, 1); every edge 2 sqrt 2 long, every face 2 sqrt 3 in area, every
+// rest length the edge's length times rest_scale.
+SimMesh tetrahedron(float rest_scale) {
+  SimMesh m;
+  m.x = {1, 1, -1, -1};
+  m.y = {1, -1, 1, -1};
+  m.z = {1, -1, -1, 1};
+  m.tri = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  m.build_topology();
+  for (float& r : m.rest) r *= rest_scale;
+  return m;
+}
+
 }  // namespace
+
+TEST_CASE("on a hand-built tetrahedron, pressure and stretch move each corner by the equations' exact amounts") {
+  SimWorkspace ws;
+  SUBCASE("equation 1: each corner moves alpha / (3 sqrt 3) of its position outwards") {
+    // A corner's three faces sum to A n = 2 v (the fourth face's A n is -2 v, and a closed surface's sum
+    // is 0), over a total area of 6 sqrt 3.
+    SimMesh m = tetrahedron(1.0f);
+    REQUIRE(m.volume() == doctest::Approx(8.0 / 3.0));
+    CHECK(m.num_edges() == 6);
+    ws.resize(m);
+    compute_face_geometry(m, ws);
+    for (int f = 0; f < 4; ++f) CHECK(ws.face_area[f] == doctest::Approx(2 * std::sqrt(3.0)).epsilon(1e-6));
+    const float alpha = 0.3f;
+    apply_pressure(m, ws, alpha);
+    const double grow = 1.0 + alpha / (3.0 * std::sqrt(3.0));
+    const float corner[4][3] = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+    for (int v = 0; v < 4; ++v) {
+      CHECK(m.x[v] == doctest::Approx(grow * corner[v][0]).epsilon(1e-6));
+      CHECK(m.y[v] == doctest::Approx(grow * corner[v][1]).epsilon(1e-6));
+      CHECK(m.z[v] == doctest::Approx(grow * corner[v][2]).epsilon(1e-6));
+    }
+  }
+  SUBCASE("equations 2-3: every edge 10% over its rest length pulls each corner 2/3 x 0.1/1.1 inwards") {
+    // Equal weights: a corner moves beta / 3 x sum over its edges of 0.5 (o - v)(1 - l / len), and the
+    // three other corners sum to -v.
+    SimMesh m = tetrahedron(1.0f / 1.1f);
+    ws.resize(m);
+    compute_face_geometry(m, ws);
+    compute_edge_weights(m, ws);
+    for (int v = 0; v < 4; ++v) CHECK(ws.vertex_wsum[v] == doctest::Approx(3 * 4 * std::sqrt(3.0)).epsilon(1e-6));
+    stretch_iteration(m, ws, 1.0f);
+    const double shrink = 1.0 - (2.0 / 3.0) * (0.1 / 1.1);
+    CHECK(m.x[0] == doctest::Approx(shrink).epsilon(1e-6));
+    CHECK(m.y[1] == doctest::Approx(-shrink).epsilon(1e-6));
+    CHECK(m.z[3] == doctest::Approx(shrink).epsilon(1e-6));
+  }
+  SUBCASE("equation 3: edges shorter than their rest length do not move anything") {
+    SimMesh m = tetrahedron(1.1f);
+    const SimMesh before = m;
+    ws.resize(m);
+    compute_face_geometry(m, ws);
+    compute_edge_weights(m, ws);
+    stretch_iteration(m, ws, 1.0f);
+    CHECK(bit_identical(m, before));
+    stretch_sweep(m, ws, 1.0f);
+    CHECK(bit_identical(m, before));
+  }
+  SUBCASE("a pinned corner stays where it is under both") {
+    SimMesh m = tetrahedron(1.0f / 1.1f);
+    m.pinned[2] = 1;
+    ws.resize(m);
+    compute_face_geometry(m, ws);
+    apply_pressure(m, ws, 0.3f);
+    compute_face_geometry(m, ws);
+    compute_edge_weights(m, ws);
+    stretch_iteration(m, ws, 1.0f);
+    CHECK(m.x[2] == -1.0f);
+    CHECK(m.y[2] == 1.0f);
+    CHECK(m.z[2] == -1.0f);
+    CHECK(m.x[0] != 1.0f);
+  }
+}
 
 TEST_CASE("kernel results are bit-identical for 1 and 2 threads" * doctest::test_suite("concurrent")) {
   for (bool gs : {true, false}) {
