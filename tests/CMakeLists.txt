@@ -28,7 +28,8 @@ target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # this build or processor cannot run prints "[skipped]" and ctest shows it as skipped (tests/main.cpp).
 doctest_discover_tests(plushie_tests ADD_LABELS 1 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[skipped\\]")
 # The golden hashes hold for the GCC Release build without sanitizers (tests/golden/examples.cpp).
-if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize"
+   AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_source_files_properties(golden/examples.cpp PROPERTIES COMPILE_DEFINITIONS PLUSHIE_GOLDEN_BUILD)
 endif()
 

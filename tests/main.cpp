@@ -7,6 +7,7 @@
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -14,7 +15,24 @@
 
 namespace {
 
-std::string selected_test;  // the --test-case filter, unescaped, as ctest passes one test's name
+// The --test-case filter's patterns (split at unescaped commas, as doctest splits them; "*" and "?" are
+// wildcards, case ignored); empty: every test.
+std::vector<std::string> selected_tests;
+
+bool wildcard_match(const char* pattern, const char* name) {
+  if (*pattern == '\0') return *name == '\0';
+  if (*pattern == '*') return wildcard_match(pattern + 1, name) || (*name != '\0' && wildcard_match(pattern, name + 1));
+  if (*name == '\0') return false;
+  const bool same = *pattern == '?' || std::tolower(static_cast<unsigned char>(*pattern)) == std::tolower(static_cast<unsigned char>(*name));
+  return same && wildcard_match(pattern + 1, name + 1);
+}
+
+bool selected(const char* name) {
+  if (selected_tests.empty()) return true;
+  for (const std::string& p : selected_tests)
+    if (wildcard_match(p.c_str(), name)) return true;
+  return false;
+}
 
 struct SkipReporter : doctest::IReporter {
   explicit SkipReporter(const doctest::ContextOptions&) {}
@@ -29,10 +47,10 @@ struct SkipReporter : doctest::IReporter {
   void subcase_end() override {}
   void log_assert(const doctest::AssertData&) override {}
   void log_message(const doctest::MessageData&) override {}
-  // Called for every test the run leaves out; only a marked one that was asked for (or every marked one,
-  // in a run without a filter) is a skip worth saying.
+  // Called for every test the run leaves out; only a marked one that the filter asks for (or every
+  // marked one, in a run without a filter) is a skip worth saying.
   void test_case_skipped(const doctest::TestCaseData& tc) override {
-    if (!tc.m_skip || (!selected_test.empty() && selected_test != tc.m_name)) return;
+    if (!tc.m_skip || !selected(tc.m_name)) return;
     std::printf("[skipped] %s: %s\n", tc.m_name, tc.m_description ? tc.m_description : "marked to skip");
   }
 };
@@ -56,10 +74,15 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     for (const char* prefix : {"--test-case=", "-tc="}) {
       if (a.rfind(prefix, 0) != 0) continue;
-      selected_test.clear();
+      selected_tests.assign(1, "");
       for (size_t k = std::strlen(prefix); k < a.size(); ++k) {
-        if (a[k] == '\\' && k + 1 < a.size()) ++k;  // ctest escapes the commas of a name
-        selected_test += a[k];
+        if (a[k] == '\\' && k + 1 < a.size()) {  // ctest escapes the commas of a name
+          selected_tests.back() += a[++k];
+        } else if (a[k] == ',') {
+          selected_tests.emplace_back();
+        } else {
+          selected_tests.back() += a[k];
+        }
       }
       if (!listing || a.find(',') == std::string::npos || a.find("\\,") != std::string::npos) continue;
       std::string e = prefix;  // doctest splits a filter at commas; a listed name is one test's, whole

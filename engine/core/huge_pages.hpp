@@ -50,7 +50,7 @@ struct HugePageAllocator {
   }
   // resize() leaves new elements default-initialized (for numbers: not written): every user fills its
   // arrays right after, in parallel loops, so the fresh pages are first touched there instead of in a
-  // one-thread memset (1.3% of the 200k bear's create went to zeroing the rounded factor's copies).
+  // one-thread memset (a measurable share of a 200k create went to zeroing the rounded factor's copies).
   template <class U>
   void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
     ::new (static_cast<void*>(p)) U;

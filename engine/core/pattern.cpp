@@ -120,13 +120,14 @@ double Patch::area() const {
   return a;
 }
 
-std::string Patch::validity_problem() const {
+std::string Patch::validity_problem(bool outline_may_touch) const {
   double total = std::max(area(), 1e-300);
   for (const auto& t : triangles()) {
     const double a = triangle_area(uv(t[0]), uv(t[1]), uv(t[2]));
     if (!std::isfinite(a)) return "a triangle has non-finite coordinates";
     if (a <= 1e-12 * total) return "a triangle is flipped or degenerate";
   }
+  if (outline_may_touch) return {};
   for (const auto& loop : boundary_loops()) {
     std::vector<Eigen::Vector2d> pts;
     for (int32_t i : loop) pts.push_back(uv(i));

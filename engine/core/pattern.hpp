@@ -59,8 +59,9 @@ class Patch {
   double area() const;                           // sum of signed triangle areas, cm^2
 
   // Empty when the patch can be cut from fabric; otherwise what is wrong with it (a flipped or degenerate
-  // triangle, a self-intersecting outline).
-  std::string validity_problem() const;
+  // triangle, a self-intersecting outline). outline_may_touch: the patch carries a dart not yet opened
+  // (a slit), whose two sides lie on each other, so its loops are not checked for self-contact.
+  std::string validity_problem(bool outline_may_touch = false) const;
 
   const PatchMesh& mesh() const { return *mesh_; }
   PatchMesh& mesh() { return *mesh_; }
@@ -97,9 +98,12 @@ struct Pattern {
   // Largest |L0 - L1| / max(L0, L1) over all seams: 0 when every seam can be sewn exactly.
   double max_seam_mismatch() const;
   // Empty when the pattern keeps its invariants, otherwise the first one broken: patch and seam ids
-  // unique and below next_*_id; every patch cuttable (Patch::validity_problem); 3D ids contiguous, a
-  // shared 3D vertex only on boundaries; each seam side a run along its patch's boundary, both sides of
-  // equal counts sewing the same 3D vertices, a dart's on one patch; every boundary edge sewn once.
+  // unique and below next_*_id; every patch cuttable (Patch::validity_problem; a patch with a dart may
+  // have its outline touch itself, the slit); 3D ids contiguous, a shared 3D vertex only on boundaries
+  // and only where seams sew those pattern vertices together; each seam side a run along its patch's
+  // boundary, both sides of equal counts sewing the same 3D vertices, a dart's on one patch; every
+  // boundary edge sewn once (the toy is closed). A part held to the body by pins (not sewn) is a closed
+  // pocket of its own and keeps the same rules.
   std::string validity_problem() const;
 };
 

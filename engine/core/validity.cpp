@@ -2,10 +2,13 @@
 // the spirit of geometry-central's validateConnectivity(): the runner calls Model::validity_problem()
 // after every construct and fit in debug and sanitizer builds, and the tests call it on every result.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numeric>
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "engine/core/model.hpp"
 
@@ -17,6 +20,24 @@ std::string patch_name(const Patch& p) { return "patch " + std::to_string(p.id) 
 
 // A key for an undirected pattern edge of one patch.
 std::pair<int32_t, int32_t> edge_key(int32_t a, int32_t b) { return a < b ? std::pair{a, b} : std::pair{b, a}; }
+
+// Union-find over the pattern's vertices (all patches, one index space), joined where seams sew them.
+struct Classes {
+  std::vector<int32_t> parent;
+  explicit Classes(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int32_t root(int32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+  void join(int32_t a, int32_t b) { parent[root(a)] = root(b); }
+};
+
+// Whether face f runs from a to b (b follows a in its counter-clockwise order).
+bool runs(const std::array<int32_t, 3>& t, int32_t a, int32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a) return t[(k + 1) % 3] == b;
+  return false;
+}
 
 }  // namespace
 
@@ -32,8 +53,12 @@ std::string Pattern::validity_problem() const {
       if (p.vertex3d(i) < 0) return patch_name(p) + ": vertex " + std::to_string(i) + " maps to no 3D vertex";
       n3 = std::max(n3, p.vertex3d(i) + 1);
     }
-    if (const std::string why = p.validity_problem(); !why.empty()) return patch_name(p) + ": " + why;
   }
+  std::set<int32_t> with_dart;
+  for (const Seam& s : seams)
+    if (s.kind == SeamKind::Dart) with_dart.insert(s.sides[0].patch);
+  for (const Patch& p : patches)
+    if (const std::string why = p.validity_problem(with_dart.count(p.id) > 0); !why.empty()) return patch_name(p) + ": " + why;
   // 3D ids are contiguous, and a 3D vertex that several pattern vertices share is sewn: all of them lie
   // on a boundary (an interior pattern vertex is its 3D vertex's only source).
   std::vector<int32_t> sources(n3, 0);
@@ -106,6 +131,24 @@ std::string Pattern::validity_problem() const {
         return patch_name(patches[k]) + ": its boundary edge " + std::to_string(a) + "-" + std::to_string(b) + " is sewn to nothing";
     }
   }
+  // Pattern vertices share a 3D vertex only where seams sew them together (directly or through others).
+  std::vector<int32_t> base(patches.size() + 1, 0);
+  for (size_t k = 0; k < patches.size(); ++k) base[k + 1] = base[k] + patches[k].num_vertices();
+  Classes classes(static_cast<size_t>(base.back()));
+  for (const Seam& s : seams) {
+    const int32_t k0 = index_of(s.sides[0].patch), k1 = index_of(s.sides[1].patch);
+    for (size_t i = 0; i < s.sides[0].vertices.size(); ++i)
+      classes.join(base[k0] + s.sides[0].vertices[i], base[k1] + s.sides[1].vertices[i]);
+  }
+  std::vector<int32_t> class_of(n3, -1);
+  for (size_t k = 0; k < patches.size(); ++k)
+    for (int32_t i = 0; i < patches[k].num_vertices(); ++i) {
+      const int32_t v = patches[k].vertex3d(i), c = classes.root(base[k] + i);
+      if (class_of[v] < 0) class_of[v] = c;
+      else if (class_of[v] != c)
+        return "3D vertex " + std::to_string(v) + " joins pattern vertices that no seam sews together (" +
+               patch_name(patches[k]) + ", vertex " + std::to_string(i) + ")";
+    }
   return {};
 }
 
@@ -141,15 +184,39 @@ std::string Model::validity_problem() const {
       return "3D edge " + std::to_string(e) + " has rest length " + std::to_string(mesh.rest[e]);
     if (mesh.edge_f1[e] < 0) return "3D edge " + std::to_string(e) + " has one face: the surface is open there";
   }
-  // Every pattern edge is a 3D edge.
+  for (size_t v = 0; v < mesh.x.size(); ++v)
+    if (mesh.vf_offset[v + 1] <= mesh.vf_offset[v]) return "3D vertex " + std::to_string(v) + " is on no face";
+  // The two faces of an edge run along it in opposite directions: the surface is oriented (every patch
+  // read counter-clockwise from the fabric's outside).
+  for (size_t e = 0; e < ne; ++e) {
+    const int32_t a = mesh.edge_v0[e], b = mesh.edge_v1[e];
+    if (runs(mesh.tri[mesh.edge_f0[e]], a, b) == runs(mesh.tri[mesh.edge_f1[e]], a, b))
+      return "the two faces of 3D edge " + std::to_string(a) + "-" + std::to_string(b) +
+             " run the same way along it: a patch is turned over";
+  }
+  // Every pattern edge is a 3D edge, whose rest length is the pattern's (the mean where several pattern
+  // edges are sewn onto it).
+  std::vector<double> length(ne, 0.0);
+  std::vector<int32_t> count(ne, 0);
   for (const Patch& p : pattern.patches) {
     const auto& pm = p.mesh();
     for (const auto e : pm.edges()) {
       const auto h = pm.halfedge_handle(e, 0);
-      const int32_t a = p.vertex3d(pm.from_vertex_handle(h).idx()), b = p.vertex3d(pm.to_vertex_handle(h).idx());
-      if (mesh.find_edge(a, b) < 0)
+      const int32_t i = pm.from_vertex_handle(h).idx(), j = pm.to_vertex_handle(h).idx();
+      const int32_t a = p.vertex3d(i), b = p.vertex3d(j);
+      const int32_t e3 = mesh.find_edge(a, b);
+      if (e3 < 0)
         return patch_name(p) + ": its edge between 3D vertices " + std::to_string(a) + " and " + std::to_string(b) + " is not a 3D edge";
+      length[e3] += (p.uv(i) - p.uv(j)).norm();
+      ++count[e3];
     }
+  }
+  for (size_t e = 0; e < ne; ++e) {
+    if (count[e] == 0) return "3D edge " + std::to_string(e) + " comes from no pattern edge";
+    const double mean = length[e] / count[e];
+    if (!(std::abs(mesh.rest[e] - mean) <= 1e-5 * mean))
+      return "3D edge " + std::to_string(e) + " has rest length " + std::to_string(mesh.rest[e]) +
+             " where the pattern gives " + std::to_string(mean) + " (rest lengths not updated?)";
   }
   return {};
 }

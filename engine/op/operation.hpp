@@ -64,7 +64,7 @@ using OperationFactory = std::function<std::unique_ptr<Operation>(const OpInput&
 // An input the operation must refuse with an InputError, leaving the document as it was: what a plugin
 // registers so that the transactions test (tests/engine/transactions.cpp) holds it to it. The documents
 // are an empty canvas, and the model that creating a circle of radius 4 cm about the origin in the front
-// view makes at edge length 0.8 cm (a pillow about 6 cm across and 2.5 cm thick).
+// view makes at edge length 0.8 cm (a pillow fitted to that circle, about 8 cm across).
 struct Refusal {
   enum class On { EmptyCanvas, Model };
   On on = On::Model;

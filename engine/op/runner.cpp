@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <sstream>
@@ -55,8 +56,12 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   bool finished = false;
 
   auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
+  static const bool check_from_environment = [] {
+    const char* v = std::getenv("PLUSHIE_CHECK_INVARIANTS");
+    return v && std::string_view(v) == "1";
+  }();
   auto check = [&](const char* step) {
-    if (!options.check_invariants) return;
+    if (!options.check_invariants && !check_from_environment) return;
     if (const std::string why = work.validity_problem(); !why.empty())
       throw std::logic_error(std::string(op.name()) + ": after " + step + ", the model breaks an invariant: " + why);
   };

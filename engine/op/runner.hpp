@@ -49,7 +49,8 @@ struct RunOptions {
   std::function<void(const std::string&)> log;
   // Checks Model::validity_problem() after construct and after every fit; a broken invariant is a
   // std::logic_error naming the operation and the step (the document stays as it was). On by default in
-  // debug and sanitizer builds (PLUSHIE_CHECK_INVARIANTS), where its cost does not matter.
+  // debug and sanitizer builds (PLUSHIE_CHECK_INVARIANTS), where its cost does not matter; any build
+  // checks when the environment sets PLUSHIE_CHECK_INVARIANTS=1.
   bool check_invariants = kCheckInvariantsByDefault;
 #if defined(PLUSHIE_CHECK_INVARIANTS)
   static constexpr bool kCheckInvariantsByDefault = true;

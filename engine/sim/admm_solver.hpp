@@ -79,8 +79,7 @@ struct AdmmParams {
   int64_t rho_balance_after = 32;
   // settle(): the equilibrium carried on to settle_tolerance times both tolerances, or settle_iterations
   // more iterations. Create settles its coarse level so (while it meshes the fine one): the fine level
-  // then starts nearer its own equilibrium (the 200k fish 220 fine iterations instead of 252, the star
-  // 284 instead of 308; a tighter rule gains nothing more).
+  // then starts nearer its own equilibrium and needs fewer iterations there (docs/ops/create.md).
   double settle_tolerance = 0.2;
   int64_t settle_iterations = 600;
   int64_t max_iterations = 20000;             // guard

@@ -1,6 +1,6 @@
 #pragma once
 // The projection of a triangle's deformation gradient onto the allowed set {singular values <= smax}
-// (the stretch limit of the ADMM solver's z-update, engine/sim/admm_solver.cpp).
+// (the stretch limit of the ADMM solver's z-update: its face pass, engine/sim/admm_face_pass.cpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -55,7 +55,7 @@ inline void clamp_stretch(const double w0[3], const double w1[3], double smax, d
   }
 }
 
-// What the ADMM face pass reads and writes, per face (admm_solver.cpp): the triangles, the positions x
+// What the ADMM face pass reads and writes, per face (admm_face_pass.cpp): the triangles, the positions x
 // (3 per vertex), the rest areas, the rest gradients b (6 per face), the state z and u (6 each), and the
 // corners' shares of the next right-hand side and of the force imbalance (9 each).
 struct FaceData {

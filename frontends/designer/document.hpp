@@ -17,8 +17,8 @@ namespace plushie::designer {
 
 struct DocState {
   Design design;
-  // Shared by the states of the history that did not change it (a texture, the print options): at 200k
-  // vertices a model is about 90 MB, which each undo step would otherwise copy.
+  // Shared by the states of the history that did not change it (a texture, the print options): a fine
+  // model is tens of megabytes, which each undo step would otherwise copy.
   std::shared_ptr<const Model> model = std::make_shared<const Model>();
   std::vector<OpReport> reports;
 };

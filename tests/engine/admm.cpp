@@ -66,7 +66,7 @@ constexpr bool kSanitized = false;
 #endif
 
 TEST_CASE("ADMM: the stuffed shape at about 30k and 200k vertices agrees within 0.5% of its size" *
-          doctest::skip(kSanitized)) {
+          PLUSHIE_SKIP_UNLESS(!kSanitized, "200k vertices take far longer than CI allows instrumented")) {
   const double a = 10.0;
   Model mid = test::pillow(a, 0.23), big = test::pillow(a, 0.088);
   CHECK(big.mesh.num_vertices() > 150000);
@@ -304,7 +304,7 @@ Extent extent(const SimMesh& m) {
 }  // namespace
 
 TEST_CASE("ADMM's residual balancing softens rho where the stress lags the stretch, and reaches the same shape" *
-          doctest::skip(kSanitized)) {
+          PLUSHIE_SKIP_UNLESS(!kSanitized, "the 30k star's solves take minutes instrumented")) {
   // A star's wrinkled crotches: the imbalance lags the stretch residual, rho is softened once.
   Model fixed = flat_star(0.12), balanced = fixed;
   REQUIRE(fixed.mesh.num_vertices() > 20000);

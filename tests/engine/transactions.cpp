@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
+#include <cstdlib>
 #include <optional>
 
 #include "engine/core/error.hpp"
@@ -68,11 +69,26 @@ class PoisonOperation final : public Operation {
  public:
   std::string_view name() const override { return "poison"; }
   void construct(Model& m) override {
-    ops::CreateOperation inner(test::circle(2.0, 30), View{});
-    inner.construct(m);
+    m = flat_pillow(test::circle(2.0, 30), 0.8);
     m.mesh.x[5] = std::numeric_limits<float>::infinity();
   }
   FitStatus fit(Model&) override {
+    FitStatus s;
+    s.done = s.converged = true;
+    return s;
+  }
+};
+
+// An operation whose fit moves the pattern and forgets to update the rest lengths.
+class ForgetfulOperation final : public Operation {
+ public:
+  std::string_view name() const override { return "forgetful"; }
+  void construct(Model& m) override {
+    m = flat_pillow(test::circle(2.0, 30), 0.5);
+  }
+  FitStatus fit(Model& m) override {
+    for (auto& p : m.pattern.patches)
+      for (int32_t i = 0; i < p.num_vertices(); ++i) p.set_uv(i, 1.1 * p.uv(i));
     FitStatus s;
     s.done = s.converged = true;
     return s;
@@ -85,10 +101,7 @@ class SettlingOperation final : public Operation {
  public:
   explicit SettlingOperation(bool fail) : fail_(fail) {}
   std::string_view name() const override { return "settling"; }
-  void construct(Model& m) override {
-    ops::CreateOperation inner(test::circle(3.0, 30), View{});
-    inner.construct(m);
-  }
+  void construct(Model& m) override { m = flat_pillow(test::circle(3.0, 30), 0.5); }
   FitStatus fit(Model& m) override {
     ++fits;
     FitStatus s;
@@ -202,6 +215,22 @@ TEST_CASE("a simulation that goes non-finite is rolled back with an error that s
   CHECK(snapshot(doc) == before);
 }
 
+TEST_CASE("the runner checks the model's invariants after every step when asked, and rolls a broken one back") {
+  Model doc;
+  const std::string before = snapshot(doc);
+  ForgetfulOperation forgetful;
+  RunOptions checked;
+  checked.check_invariants = true;
+  CHECK_THROWS_WITH_AS(run_operation(doc, forgetful, checked),
+                       doctest::Contains("forgetful: after fit, the model breaks an invariant: 3D edge"), std::logic_error);
+  CHECK(snapshot(doc) == before);
+  if (!RunOptions::kCheckInvariantsByDefault && !std::getenv("PLUSHIE_CHECK_INVARIANTS")) {
+    RunOptions unchecked;
+    unchecked.check_invariants = false;
+    CHECK(run_operation(doc, forgetful, unchecked).converged);  // release builds trust the operation
+  }
+}
+
 TEST_CASE("a tiny model drawn far from the world origin keeps its precision") {
   // 1 mm across, 50 m away: world floats would have 4 um spacing there, a sixtieth of an edge.
   Model m;
@@ -222,7 +251,7 @@ TEST_CASE("microscopic and enormous models stay finite and valid") {
     CHECK(rep.converged);
     CHECK(m.mesh.all_finite());
     CHECK(m.mesh.max_stretch() <= 0.031);
-    for (const auto& p : m.pattern.patches) CHECK(p.validity_problem().empty());
+    CHECK(m.validity_problem() == "");
     CHECK(rep.error_mean < 0.01 * 2 * r);
   }
 }

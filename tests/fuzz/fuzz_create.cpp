@@ -18,21 +18,23 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const plushie::OperationRegistry registry = plushie::ops::default_registry();
   nlohmann::json stroke = nlohmann::json::array();
-  double lo = 1e30, hi = -1e30;
+  double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
   for (size_t off = 0; off + 8 <= size && stroke.size() < 4000; off += 8) {
     float xy[2];
     std::memcpy(xy, data + off, 8);
     if (!std::isfinite(xy[0]) || !std::isfinite(xy[1])) return 0;  // JSON has no such numbers
     stroke.push_back({xy[0], xy[1]});
-    lo = std::min({lo, double(xy[0]), double(xy[1])});
-    hi = std::max({hi, double(xy[0]), double(xy[1])});
+    x0 = std::min(x0, double(xy[0]));
+    x1 = std::max(x1, double(xy[0]));
+    y0 = std::min(y0, double(xy[1]));
+    y1 = std::max(y1, double(xy[1]));
   }
   const nlohmann::json op = {{"op", "create"}, {"stroke", std::move(stroke)}};
   plushie::RunOptions options;
   options.check_invariants = true;
   options.admm.max_iterations = 200;
   plushie::Model model;
-  model.edge_length = std::max((hi - lo) / 12.0, 1e-3);
+  model.edge_length = std::max(std::max(x1 - x0, y1 - y0) / 12.0, 1e-3);  // about 12 edges across
   try {
     plushie::run_design_op(model, op, 0, registry, options);
     if (!model.mesh.all_finite()) __builtin_trap();

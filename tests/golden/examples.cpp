@@ -1,7 +1,10 @@
 // Golden hashes of the shipped examples' model.obj and pattern.json, positions rounded to 1e-4 cm: a
-// change that moves any result of create's fit or of the solver shows up here. The BLAS under CHOLMOD and
-// the C library pick kernels per processor, so the last bits of a position may differ between machines;
-// rounded, they must not. Blessed for the GCC Release build (tests/CMakeLists.txt); elsewhere skipped.
+// change that moves any result of create's fit or of the solver shows up here. Blessed for the GCC
+// Release build on x86-64 (tests/CMakeLists.txt); elsewhere skipped. The examples are small enough for
+// CHOLMOD's simplicial factor (no BLAS) and the engine's own kernels give the same bits at every SIMD
+// width and thread count, so the outputs do not depend on the x86-64 processor; the rounding absorbs a
+// last-bit difference of the C library's functions except at a rounding boundary, where a machine that
+// shows one re-blesses and says so.
 // A change that moves a hash says so in its commit and why; re-bless with
 //   PLUSHIE_BLESS_GOLDEN=1 build/tests/plushie_tests -tc='the shipped examples*'
 // which rewrites tests/golden/examples.hashes.

@@ -9,6 +9,7 @@
 #include "engine/op/runner.hpp"
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
+#include "support/skip.hpp"
 
 #include <cstdio>
 #include <random>
@@ -35,13 +36,9 @@ Outcome create(const Polyline2& stroke, double edge_length = 0.0, View view = {}
 
 // Everything docs/interface.md requires of every output, and the model's own invariants.
 void check_pattern_invariants(const Model& m) {
-  CHECK(m.validity_problem() == "");
+  CHECK(m.validity_problem() == "");  // every patch cuttable, seams sewable point by point, a closed mesh
   CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
   CHECK(m.pattern.max_seam_mismatch() <= 0.01);
-  for (const auto& p : m.pattern.patches) {
-    CAPTURE(p.name);
-    CHECK(p.validity_problem().empty());
-  }
   CHECK(m.mesh.all_finite());
   CHECK(m.mesh.volume() > 0);
 }
@@ -159,7 +156,8 @@ constexpr bool kSanitized = true;  // 20k vertices through a whole fit: about 1 
 constexpr bool kSanitized = false;
 #endif
 
-TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no fins" * doctest::skip(kSanitized)) {
+TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no fins" *
+          PLUSHIE_SKIP_UNLESS(!kSanitized, "20k vertices through a whole fit take minutes instrumented")) {
   // Without the seams' bending stiffness the balloon-film rim scallops at this resolution, the fit chases
   // the lobes and fins 1.2 cm long grow on the seam (measured: 7 fit iterations, stopped, max gap 1.21 cm).
   const Outcome o = create(test::circle(10.0, 400), 0.28);
@@ -236,13 +234,15 @@ TEST_CASE("an explicit edge length sets the resolution") {
 
 TEST_CASE("each shipped example converges and satisfies the pattern invariants") {
   const auto registry = ops::default_registry();
-  for (const char* name : {"examples/bear.json", "examples/fish.json", "examples/star.json"}) {
+  // Each with a bound on its fit steps a little above what it takes (bear 4, fish 11, star 3; the paper
+  // reports about 20): a fit that slows down fails here.
+  for (const auto& [name, steps] : {std::pair{"examples/bear.json", 6}, {"examples/fish.json", 14}, {"examples/star.json", 5}}) {
     CAPTURE(name);
     const Replay r = replay_design(load_design_file(test::source_path(name)), registry, {});
     REQUIRE(r.reports.size() == 1);
     const auto& rep = r.reports[0];
     CHECK(rep.converged);
-    CHECK(rep.iterations <= 15);  // the paper reports about 20 (measured: bear 4, fish 11, star 3)
+    CHECK(rep.iterations <= steps);
     // Where the shape is realizable the rim lies on the stroke: the mean gap is well under 1% of the size.
     const Polyline2 stroke = prepare_silhouette(params::read_stroke(
         load_design_file(test::source_path(name)).ops[0], "stroke", "$"));
@@ -293,7 +293,7 @@ TEST_CASE("a tail about one edge wide is reported with its width and a finer edg
 }
 
 TEST_CASE("create at 20k vertices converges on the bear, fitted at 20k or first on a coarse mesh" *
-          doctest::skip(kSanitized)) {
+          PLUSHIE_SKIP_UNLESS(!kSanitized, "20k vertices through a whole fit take minutes instrumented")) {
   // At 20k vertices the fit's steps at the ears fold the old triangles: those steps remesh the patch, and
   // where the rim swings across the stroke (cloth folding over) the moves are damped. Before both, and
   // with the gaps smoothed over a count of points rather than a length, it took 9 to 16 steps or stalled.

@@ -1,6 +1,7 @@
 #pragma once
 // Shared test fixtures: circle strokes, a pillow model and its measures, temporary folders, file reading.
-// Engine tests build their meshes here, without any operation.
+// Engine tests build their meshes here, without any operation (the transactions test, which runs the
+// registered operations, makes its model with create).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
