@@ -27,6 +27,12 @@ target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Labels are the doctest test suites (the ThreadSanitizer run takes the "concurrent" ones); a test that
 # this build or processor cannot run prints "[skipped]" and ctest shows it as skipped (tests/main.cpp).
 doctest_discover_tests(plushie_tests ADD_LABELS 1 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[skipped\\]")
+# The wide face-pass units export nothing but their entry points (tests/wide_units_symbols.cmake).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_NM)
+  add_test(NAME "the wide face-pass units define no symbol but their entry points"
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:plushie_engine>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/wide_units_symbols.cmake)
+endif()
 # The golden hashes hold for the GCC Release build without sanitizers (tests/golden/examples.cpp).
 if(CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize"
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")

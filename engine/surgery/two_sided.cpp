@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -58,6 +59,10 @@ void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Ve
   };
   Pattern& pattern = model.pattern;
   const int32_t front_id = sides.front.id, back_id = sides.back.id;
+  for (const Patch& p : pattern.patches)
+    if (p.id != front_id && p.id != back_id)
+      throw std::logic_error("install_two_sided: the model holds patch " + std::to_string(p.id) +
+                             " besides the pillow's own");
   std::erase_if(pattern.seams, [&](const Seam& s) { return s.id == seam_ids[0] || s.id == seam_ids[1]; });
   std::erase_if(pattern.patches, [&](const Patch& p) { return p.id == front_id || p.id == back_id; });
   int which = 0;

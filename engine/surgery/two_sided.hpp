@@ -32,6 +32,9 @@ TwoSided make_two_sided(const PlanarMesh& pm, int32_t front_id, int32_t back_id)
 
 // Puts the two patches and their rim seams into the model, in place of any patch or seam with the same
 // ids (a remeshed fit step keeps its ids), sets the 3D positions (world, one per 3D vertex) and compiles.
+// The pillow is the whole model: its 3D ids start at 0 and its positions replace the mesh's, so the model
+// may hold no other patch (std::logic_error otherwise); the cut and part operations edit it afterwards
+// through the surgery layer.
 // The rim is split into two seams at its highest and lowest points in v, so each seam is an open run;
 // seam_ids[0] runs from the top down the front's outline order, seam_ids[1] back up.
 void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
