@@ -541,7 +541,8 @@ TEST_CASE("the stretch projection equals clamping the singular values of an SVD,
   const std::vector<std::pair<double, double>> cases = {
       {0.5, 0.2},  {1.02, 1.0},  {1.2, 0.7},  {1.2, 1.03},          {1.5, 1.1},         {1.1, 1.1},
       {2.0, 0.0},  {1.03, 1.03}, {0.0, 0.0},  {1.1, 1.1 * (1 - 1e-9)}, {1.03 * (1 + 1e-12), 1.0}, {3.0, 2.9}};
-  for (const auto& [s1, s2] : cases) {
+  for (const auto& c : cases) {
+    const double s1 = c.first, s2 = c.second;  // named copies: clang 14 cannot capture structured bindings
     CAPTURE(s1);
     CAPTURE(s2);
     for (int rep = 0; rep < 20; ++rep) {
@@ -596,10 +597,11 @@ TEST_CASE("the two-lane stretch projection gives each face the bits of the one-f
     clamp_stretch(b0, b1, smax, rb0, rb1);
     clamp_stretch_lanes<double>(a0, a1, smax, sa0, sa1);
     for (int d = 0; d < 3; ++d) {
-      CHECK(z0[d][0] == ra0[d]);
-      CHECK(z1[d][0] == ra1[d]);
-      CHECK(z0[d][1] == rb0[d]);
-      CHECK(z1[d][1] == rb1[d]);
+      // Lanes read out as doubles (a vector's element cannot bind to doctest's reference under clang).
+      CHECK(double(z0[d][0]) == ra0[d]);
+      CHECK(double(z1[d][0]) == ra1[d]);
+      CHECK(double(z0[d][1]) == rb0[d]);
+      CHECK(double(z1[d][1]) == rb1[d]);
       CHECK(sa0[d] == ra0[d]);
       CHECK(sa1[d] == ra1[d]);
     }

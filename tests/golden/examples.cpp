@@ -112,8 +112,9 @@ TEST_CASE("the shipped examples give the blessed model.obj and pattern.json, pos
     MESSAGE("blessed " << kHashFile);
     return;
   }
-  for (const auto& [name, h] : now) {
+  for (const auto& entry : now) {
+    const std::string& name = entry.first;  // not a structured binding: clang 14 cannot capture one
     CAPTURE(name);
-    CHECK(blessed[name] == h);
+    CHECK(blessed[name] == entry.second);
   }
 }

@@ -9,6 +9,7 @@
 #include "engine/op/runner.hpp"
 #include "ops/registry.hpp"
 #include "support/fixtures.hpp"
+#include "support/hand_drawn.hpp"
 #include "support/skip.hpp"
 
 #include <cstdio>
@@ -45,6 +46,12 @@ void check_pattern_invariants(const Model& m) {
 
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;  // 20k vertices through a whole fit: about 1 s in Release, minutes instrumented
+#else
+constexpr bool kSanitized = false;
+#endif
+
 TEST_CASE("hand-drawn strokes are cleaned into a closed counter-clockwise silhouette") {
   Polyline2 cw = test::circle(5.0, 50);
   std::reverse(cw.begin(), cw.end());
@@ -71,6 +78,67 @@ TEST_CASE("a jittery, densely sampled stroke with tiny pen loops still makes a m
   const Outcome o = create(s, 0.5);
   CHECK(o.report.converged);
   check_pattern_invariants(o.model);
+}
+
+TEST_CASE("the hand-drawn stroke generator wanders about 0.3% off its shape, unevenly, and overshoots its start") {
+  for (const auto& shape : test::hand_drawn_shapes()) {
+    CAPTURE(shape.name);
+    const Polyline2 raw = test::hand_drawn(shape);
+    const Polyline2 clean = test::clean_outline(shape);
+    const double size = bounding_box(clean).diagonal().norm();
+    const PolygonDistance to_clean(clean);
+    double sum = 0;
+    for (const auto& p : raw) sum += to_clean.distance(p);
+    const double mean = sum / raw.size();
+    CHECK(mean > 0.001 * size);
+    CHECK(mean < 0.006 * size);
+    double shortest = 1e30, longest = 0;
+    for (size_t i = 1; i < raw.size(); ++i) {
+      const double d = (raw[i] - raw[i - 1]).norm();
+      if (d > 0) shortest = std::min(shortest, d);
+      longest = std::max(longest, d);
+    }
+    CHECK(longest > 5 * shortest);                         // uneven spacing
+    CHECK(first_self_intersection(raw).first != -1);        // the overshooting end crosses the start
+    CHECK(is_simple_polygon(prepare_silhouette(raw)));      // and create's cleaning makes it one loop
+  }
+}
+
+TEST_CASE("six hand-drawn shapes converge at the default resolution, their rims on the strokes") {
+  for (const auto& shape : test::hand_drawn_shapes()) {
+    for (unsigned seed : {1u, 2u}) {
+      CAPTURE(shape.name);
+      CAPTURE(seed);
+      test::HandDrawing how;
+      how.seed = seed;
+      const Polyline2 raw = test::hand_drawn(shape, how);
+      const Outcome o = create(raw);
+      const double size = bounding_box(prepare_silhouette(raw)).diagonal().norm();
+      CHECK(o.report.converged);
+      CHECK(o.report.iterations <= 6);  // measured 1 to 4
+      CHECK(o.report.error_mean < 0.005 * size);
+      CHECK(o.report.error_max < 0.015 * size);
+      check_pattern_invariants(o.model);
+    }
+  }
+}
+
+TEST_CASE("six hand-drawn shapes converge at about 20k vertices too, their rims on the strokes" *
+          PLUSHIE_SKIP_UNLESS(!kSanitized, "six 20k-vertex fits take minutes instrumented")) {
+  // edge 0.2 cm: 15k to 25k vertices. (Finer, a round body's buckled rim still defeats the fit: the
+  // resolution issue's work.)
+  for (const auto& shape : test::hand_drawn_shapes()) {
+    CAPTURE(shape.name);
+    const Polyline2 raw = test::hand_drawn(shape);
+    const Outcome o = create(raw, 0.2);
+    const double size = bounding_box(prepare_silhouette(raw)).diagonal().norm();
+    CHECK(o.model.mesh.num_vertices() > 12000);
+    CHECK(o.report.converged);
+    CHECK(o.report.error_mean < 0.005 * size);
+    CHECK(o.report.error_max < 0.015 * size);
+    CHECK(o.report.iterations <= 12);  // measured 5 to 9
+    check_pattern_invariants(o.model);
+  }
 }
 
 TEST_CASE("strokes that are not a silhouette are refused") {
@@ -149,12 +217,6 @@ TEST_CASE("create on a circle fits the silhouette within 1% of its size") {
   CHECK(zmax - zmin > 8.0f);
   CHECK(zmax - zmin < 16.0f);
 }
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;  // 20k vertices through a whole fit: about 1 s in Release, minutes instrumented
-#else
-constexpr bool kSanitized = false;
-#endif
 
 TEST_CASE("create at 20k vertices converges on a disc: the seam stays round, no fins" *
           PLUSHIE_SKIP_UNLESS(!kSanitized, "20k vertices through a whole fit take minutes instrumented")) {
@@ -236,7 +298,9 @@ TEST_CASE("each shipped example converges and satisfies the pattern invariants")
   const auto registry = ops::default_registry();
   // Each with a bound on its fit steps a little above what it takes (bear 4, fish 11, star 3; the paper
   // reports about 20): a fit that slows down fails here.
-  for (const auto& [name, steps] : {std::pair{"examples/bear.json", 6}, {"examples/fish.json", 14}, {"examples/star.json", 5}}) {
+  for (const auto& example : {std::pair{"examples/bear.json", 6}, {"examples/fish.json", 14}, {"examples/star.json", 5}}) {
+    const char* name = example.first;  // not a structured binding: clang 14 cannot capture one
+    const int steps = example.second;
     CAPTURE(name);
     const Replay r = replay_design(load_design_file(test::source_path(name)), registry, {});
     REQUIRE(r.reports.size() == 1);
