@@ -21,9 +21,10 @@
 // length (0.088: 200k vertices), 64 iterations from the flat pattern per repeat, the median of the
 // repeats. For profiling the kernels: a change to one part shows in its own column.
 //
-//   plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N]
+//   plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N]
 //
-// The design's first op (a create) at each edge length: vertices, wall time, fit steps, the steps that
+// The design's first op (a create), or each of six hand-drawn strokes (tests/support/hand_drawn.hpp), at
+// each edge length: vertices, wall time, fit steps, the steps that
 // meshed the patch afresh (the refinement from the coarse level is one), solver iterations, and the fit.
 // --coarse-vertices sets CreateParams::coarse_vertices (0: no coarse first level).
 #include <oneapi/tbb/global_control.h>
@@ -33,6 +34,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -50,6 +52,7 @@
 #include "engine/sim/paper_cycle.hpp"
 #include "engine/surgery/two_sided.hpp"
 #include "ops/create/create.hpp"
+#include "tests/support/hand_drawn.hpp"
 
 using namespace plushie;
 using Clock = std::chrono::steady_clock;
@@ -146,27 +149,46 @@ int iteration_table(double edge_length, int repeats) {
   return 0;
 }
 
-int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params, bool log_steps) {
+// One stroke to create, named for the table.
+struct CreateScene {
+  std::string name;
+  Polyline2 stroke;
+  View view;
+};
+
+// "hand-drawn": the six hand-drawn shapes of tests/support/hand_drawn.hpp; else a design file's first op.
+std::vector<CreateScene> create_scenes(const char* path) {
+  std::vector<CreateScene> scenes;
+  if (!std::strcmp(path, "hand-drawn")) {
+    for (const auto& shape : test::hand_drawn_shapes()) scenes.push_back({shape.name, test::hand_drawn(shape), View{}});
+    return scenes;
+  }
   const Design d = load_design_file(path);
   if (d.ops.empty()) throw InputError(std::string(path) + ": no ops");
-  const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$.ops[0]");
-  const View view = params::read_view(d.ops[0], "$.ops[0]");
-  std::printf("%-8s %8s %10s %5s %8s %8s %10s %9s %9s\n", "edge cm", "vertices", "ms", "fits", "remeshes", "cycles",
-              "converged", "mean cm", "max cm");
-  for (double e : edges) {
-    Model m;
-    m.edge_length = e;
-    ops::CreateOperation op(stroke, view, params);
-    const auto t0 = Clock::now();
-    RunOptions options;
-    // --log: each fit step's line (gaps, solver steps so far, vertices, seconds) on stderr, to see
-    // where a create's time goes: the coarse level's steps, the refinement, the fine level's.
-    if (log_steps) options.log = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
-    const OpReport rep = run_operation(m, op, options);
-    std::printf("%-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", e, m.mesh.num_vertices(), ms_since(t0),
-                rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles), rep.converged ? "yes" : "no",
-                rep.error_mean, rep.error_max);
-    std::fflush(stdout);
+  scenes.push_back({std::filesystem::path(path).stem().string(), params::read_stroke(d.ops[0], "stroke", "$.ops[0]"),
+                    params::read_view(d.ops[0], "$.ops[0]")});
+  return scenes;
+}
+
+int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params, bool log_steps) {
+  std::printf("%-10s %-8s %8s %10s %5s %8s %8s %10s %9s %9s\n", "stroke", "edge cm", "vertices", "ms", "fits", "remeshes",
+              "cycles", "converged", "mean cm", "max cm");
+  for (const CreateScene& scene : create_scenes(path)) {
+    for (double e : edges) {
+      Model m;
+      m.edge_length = e;
+      ops::CreateOperation op(scene.stroke, scene.view, params);
+      const auto t0 = Clock::now();
+      RunOptions options;
+      // --log: each fit step's line (gaps, solver steps so far, vertices, seconds) on stderr, to see
+      // where a create's time goes: the coarse level's steps, the refinement, the fine level's.
+      if (log_steps) options.log = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
+      const OpReport rep = run_operation(m, op, options);
+      std::printf("%-10s %-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", scene.name.c_str(), e, m.mesh.num_vertices(),
+                  ms_since(t0), rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles),
+                  rep.converged ? "yes" : "no", rep.error_mean, rep.error_max);
+      std::fflush(stdout);
+    }
   }
   return 0;
 }
@@ -225,7 +247,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n"
-                   "       plushie_bench --create DESIGN.json [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N] [--log]\n"
+                   "       plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N] [--log]\n"
                    "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
                    "       plushie_bench --iteration [--edge-length E] [--repeats N]\n");
       return 2;
