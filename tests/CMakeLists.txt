@@ -14,6 +14,7 @@ add_executable(plushie_tests
   engine/transactions.cpp
   engine/pattern.cpp
   engine/validity.cpp
+  engine/two_sided.cpp
   engine/design.cpp
   ops/create.cpp
   print/print.cpp
