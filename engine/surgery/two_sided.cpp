@@ -17,7 +17,7 @@ TwoSided make_two_sided(const PlanarMesh& pm, int32_t front_id, int32_t back_id)
   std::vector<int32_t> front_v3(n);
   std::iota(front_v3.begin(), front_v3.end(), 0);
   std::vector<Eigen::Vector2d> back_uv(n);
-  for (int32_t i = 0; i < n; ++i) back_uv[i] = {-pm.vertices[i].x(), pm.vertices[i].y()};
+  for (int32_t i = 0; i < n; ++i) back_uv[i] = mirrored(pm.vertices[i]);
   std::vector<std::array<int32_t, 3>> back_tris;
   back_tris.reserve(pm.triangles.size());
   for (const auto& t : pm.triangles) back_tris.push_back({t[0], t[2], t[1]});

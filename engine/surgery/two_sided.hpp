@@ -17,6 +17,9 @@
 
 namespace plushie {
 
+// A front patch point's place on the back patch: its mirror image (u -> -u).
+inline Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
+
 // The two patches cut from one planar mesh, before they enter a model.
 struct TwoSided {
   Patch front, back;

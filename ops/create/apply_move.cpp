@@ -19,9 +19,6 @@ using create_detail::scale_about_centroid;
 
 namespace {
 
-// A front patch point's place on the back patch, its mirror image.
-Eigen::Vector2d mirrored(const Eigen::Vector2d& p) { return {-p.x(), p.y()}; }
-
 // A step that breaks the patch is held back: first the moves near the trouble are halved, then those
 // points held still; a fold far from the outline (the relaxation spreads every move over the patch)
 // finally halves all moves.

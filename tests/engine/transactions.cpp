@@ -36,12 +36,17 @@ Model created_document() {
   return m;
 }
 
+// Builds op j from the registry and runs it on doc, as the CLI does.
+void run_op(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, const RunOptions& opt = {}) {
+  OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
+  auto op = reg.make(j.at("op").get<std::string>(), in);
+  run_operation(doc, *op, opt);
+}
+
 // Applies one op to doc as the CLI does; returns whether it failed.
 bool apply(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, const RunOptions& opt = {}) {
   try {
-    OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
-    auto op = reg.make(j.at("op").get<std::string>(), in);
-    run_operation(doc, *op, opt);
+    run_op(doc, reg, j, opt);
     return false;
   } catch (const InputError&) {
     return true;
@@ -55,9 +60,7 @@ bool apply(Model& doc, const OperationRegistry& reg, const nlohmann::json& j, co
 // The InputError message that refuses j on doc, or nothing when the op was accepted (or failed otherwise).
 std::optional<std::string> refusal(Model& doc, const OperationRegistry& reg, const nlohmann::json& j) {
   try {
-    OpInput in{j, params::read_view(j, "$.ops[0]"), "$.ops[0]"};
-    auto op = reg.make(j.at("op").get<std::string>(), in);
-    run_operation(doc, *op, {});
+    run_op(doc, reg, j);
     return std::nullopt;
   } catch (const InputError& e) {
     return std::string(e.what());
