@@ -21,11 +21,13 @@
 // length (0.088: 200k vertices), 64 iterations from the flat pattern per repeat, the median of the
 // repeats. For profiling the kernels: a change to one part shows in its own column.
 //
-//   plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N]
+//   plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084 | --vertices 2000,30000,250000]
+//                 [--coarse-vertices N]
 //
 // The design's first op (a create), or each of six hand-drawn strokes (tests/support/hand_drawn.hpp), at
-// each edge length: vertices, wall time, fit steps, the steps that
-// meshed the patch afresh (the refinement from the coarse level is one), solver iterations, and the fit.
+// each edge length (or at each stroke's own edge length for about that many vertices): vertices, wall
+// time, fit steps, the steps that meshed the patch afresh (the refinement from the coarse level is one),
+// solver iterations, the fit's gaps to its target and to the stroke as drawn.
 // --coarse-vertices sets CreateParams::coarse_vertices (0: no coarse first level).
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
@@ -171,10 +173,12 @@ std::vector<CreateScene> create_scenes(const char* path) {
 }
 
 int create_table(const char* path, const std::vector<double>& edges, const ops::CreateParams& params, bool log_steps) {
-  std::printf("%-10s %-8s %8s %10s %5s %8s %8s %10s %9s %9s\n", "stroke", "edge cm", "vertices", "ms", "fits", "remeshes",
-              "cycles", "converged", "mean cm", "max cm");
+  std::printf("%-10s %-8s %8s %10s %5s %8s %8s %10s %9s %9s %9s %9s\n", "stroke", "edge cm", "vertices", "ms", "fits",
+              "remeshes", "cycles", "converged", "mean cm", "max cm", "drawn mean", "drawn max");
   for (const CreateScene& scene : create_scenes(path)) {
-    for (double e : edges) {
+    for (double asked : edges) {
+      // A vertex count (given negative): the edge length that gives about that many for this stroke.
+      const double e = asked > 0 ? asked : test::edge_length_for(scene.stroke, -asked);
       Model m;
       m.edge_length = e;
       ops::CreateOperation op(scene.stroke, scene.view, params);
@@ -184,9 +188,9 @@ int create_table(const char* path, const std::vector<double>& edges, const ops::
       // where a create's time goes: the coarse level's steps, the refinement, the fine level's.
       if (log_steps) options.log = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
       const OpReport rep = run_operation(m, op, options);
-      std::printf("%-10s %-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f\n", scene.name.c_str(), e, m.mesh.num_vertices(),
-                  ms_since(t0), rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles),
-                  rep.converged ? "yes" : "no", rep.error_mean, rep.error_max);
+      std::printf("%-10s %-8.3f %8d %10.0f %5d %8d %8lld %10s %9.3f %9.3f %9.3f %9.3f\n", scene.name.c_str(), e,
+                  m.mesh.num_vertices(), ms_since(t0), rep.iterations, op.remeshes(), static_cast<long long>(rep.cycles),
+                  rep.converged ? "yes" : "no", rep.error_mean, rep.error_max, rep.input_error_mean, rep.input_error_max);
       std::fflush(stdout);
     }
   }
@@ -205,6 +209,10 @@ int main(int argc, char** argv) {
           for (char* tok = std::strtok(argv[j + 1], ","); tok; tok = std::strtok(nullptr, ",")) edges.push_back(std::atof(tok));
         }
         if (!std::strcmp(argv[j], "--coarse-vertices")) params.coarse_vertices = std::atoi(argv[j + 1]);
+        if (!std::strcmp(argv[j], "--vertices")) {
+          edges.clear();  // negative: a vertex count, turned into each stroke's own edge length
+          for (char* tok = std::strtok(argv[j + 1], ","); tok; tok = std::strtok(nullptr, ",")) edges.push_back(-std::atof(tok));
+        }
       }
       try {
         bool log_steps = false;
@@ -247,7 +255,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: plushie_bench [--quick] [--csv FILE] [--threads 1,2,...]\n"
-                   "       plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084] [--coarse-vertices N] [--log]\n"
+                   "       plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084 | --vertices 2000,30000,250000]\n"
+                   "                     [--coarse-vertices N] [--log]\n"
                    "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
                    "       plushie_bench --iteration [--edge-length E] [--repeats N]\n");
       return 2;

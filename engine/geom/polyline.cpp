@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 namespace plushie {
 
@@ -349,6 +350,46 @@ std::pair<double, int> narrowest_part(const Polyline2& closed, double skip, doub
   return best;
 }
 
+std::vector<double> lowpass_along(const Polyline2& pts, const std::vector<double>& values, double sigma, bool closed) {
+  const size_t n = pts.size();
+  if (n < 2 || !(sigma > 0)) return values;
+  // Arc length of each vertex and the length of outline it stands for (half of each edge beside it).
+  std::vector<double> s(n, 0.0), len(n, 0.0);
+  for (size_t i = 1; i < n; ++i) s[i] = s[i - 1] + (pts[i] - pts[i - 1]).norm();
+  const double total = closed ? s[n - 1] + (pts[0] - pts[n - 1]).norm() : s[n - 1];
+  for (size_t i = 0; i + 1 < n; ++i) {
+    const double e = s[i + 1] - s[i];
+    len[i] += 0.5 * e;
+    len[i + 1] += 0.5 * e;
+  }
+  if (closed) {
+    len[n - 1] += 0.5 * (total - s[n - 1]);
+    len[0] += 0.5 * (total - s[n - 1]);
+  }
+  const double reach = 3.0 * sigma, inv = 1.0 / (2.0 * sigma * sigma);
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    double wsum = len[i], vsum = len[i] * values[i];
+    // Walk each way until 3 sigma (or, closed, halfway round: each vertex is counted once).
+    for (int dir : {-1, 1}) {
+      double dist = 0.0;
+      size_t j = i;
+      const size_t max_steps = closed ? (dir > 0 ? n / 2 : (n - 1) / 2) : (dir > 0 ? n - 1 - i : i);
+      for (size_t steps = 1; steps <= max_steps; ++steps) {
+        const size_t next = dir > 0 ? (j + 1) % n : (j + n - 1) % n;
+        dist += (pts[next] - pts[j]).norm();
+        if (dist > reach) break;
+        const double w = len[next] * std::exp(-dist * dist * inv);
+        wsum += w;
+        vsum += w * values[next];
+        j = next;
+      }
+    }
+    out[i] = wsum > 0 ? vsum / wsum : values[i];
+  }
+  return out;
+}
+
 Polyline2 smooth_closed(const Polyline2& closed, double weight) {
   const size_t n = closed.size();
   Polyline2 out(n);
@@ -359,23 +400,25 @@ Polyline2 smooth_closed(const Polyline2& closed, double weight) {
   return out;
 }
 
-PolygonDistance::PolygonDistance(Polyline2 closed) : poly_(std::move(closed)) {
+PolygonDistance::PolygonDistance(Polyline2 pts, bool closed) : poly_(std::move(pts)), closed_(closed) {
+  if (poly_.empty() || (!closed_ && poly_.size() < 2)) throw std::invalid_argument("PolygonDistance: too few points");
   const int n = static_cast<int>(poly_.size());
+  const int edges = num_edges();
   Eigen::Vector2d lo = poly_[0], hi = poly_[0];
   double mean_len = 0.0;
   for (int i = 0; i < n; ++i) {
     lo = lo.cwiseMin(poly_[i]);
     hi = hi.cwiseMax(poly_[i]);
-    mean_len += (poly_[(i + 1) % n] - poly_[i]).norm();
   }
-  mean_len /= n;
+  for (int i = 0; i < edges; ++i) mean_len += (poly_[(i + 1) % n] - poly_[i]).norm();
+  mean_len /= edges;
   const Eigen::Vector2d ext = hi - lo;
   cell_ = std::max({mean_len * 4.0, ext.maxCoeff() / 256.0, 1e-9});
   lo_ = lo;
   nx_ = static_cast<int>(ext.x() / cell_) + 1;
   ny_ = static_cast<int>(ext.y() / cell_) + 1;
   std::vector<std::vector<int>> cells(static_cast<size_t>(nx_) * ny_);
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < edges; ++i) {
     const Eigen::Vector2d a = poly_[i], b = poly_[(i + 1) % n];
     const int x0 = static_cast<int>((std::min(a.x(), b.x()) - lo_.x()) / cell_);
     const int x1 = static_cast<int>((std::max(a.x(), b.x()) - lo_.x()) / cell_);
@@ -394,20 +437,21 @@ PolygonDistance::PolygonDistance(Polyline2 closed) : poly_(std::move(closed)) {
     return std::pair{std::clamp(static_cast<int>((std::min(a, b) - lo_.y()) / cell_), 0, ny_ - 1),
                      std::clamp(static_cast<int>((std::max(a, b) - lo_.y()) / cell_), 0, ny_ - 1)};
   };
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < edges; ++i) {
     const auto [r0, r1] = rows_of(i);
     for (int r = r0; r <= r1; ++r) ++row_start_[r + 1];
   }
   for (int r = 0; r < ny_; ++r) row_start_[r + 1] += row_start_[r];
   row_edges_.resize(row_start_[ny_]);
   std::vector<int> next(row_start_.begin(), row_start_.end() - 1);
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < edges; ++i) {
     const auto [r0, r1] = rows_of(i);
     for (int r = r0; r <= r1; ++r) row_edges_[next[r]++] = i;
   }
 }
 
 bool PolygonDistance::inside(const Eigen::Vector2d& p) const {
+  if (!closed_) return left_of_open(p);
   // Only an edge whose y-span holds p.y can cross the ray, and such an edge is in p's row.
   if (!(p.y() >= lo_.y() && p.y() <= hi_.y())) return false;
   const int n = static_cast<int>(poly_.size());
@@ -444,7 +488,7 @@ std::pair<int, Eigen::Vector2d> PolygonDistance::closest(const Eigen::Vector2d& 
     }
   };
   if (cx < -2 || cy < -2 || cx > nx_ + 1 || cy > ny_ + 1) {
-    for (int i = 0; i < n; ++i) consider(i);
+    for (int i = 0; i < num_edges(); ++i) consider(i);
     return {best_edge, best_q};
   }
   // Grow rings of cells until the ring's inner distance exceeds the best found.
@@ -475,6 +519,22 @@ std::pair<int, Eigen::Vector2d> PolygonDistance::closest(const Eigen::Vector2d& 
 double PolygonDistance::signed_distance(const Eigen::Vector2d& p) const {
   const double d = distance(p);
   return inside(p) ? d : -d;
+}
+
+bool PolygonDistance::left_of_open(const Eigen::Vector2d& p) const {
+  // The side by the closest edge's left normal; where the closest point is a vertex two edges share, by
+  // the sum of both edges' normals (an edge alone misjudges the points beyond a corner).
+  const auto [e, q] = closest(p);
+  const int n = static_cast<int>(poly_.size());
+  auto left_normal = [&](int i) {
+    const Eigen::Vector2d t = poly_[i + 1] - poly_[i];
+    const double l = t.norm();
+    return l > 0 ? Eigen::Vector2d(-t.y() / l, t.x() / l) : Eigen::Vector2d(0, 0);
+  };
+  Eigen::Vector2d normal = left_normal(e);
+  if ((q - poly_[e]).squaredNorm() == 0.0 && e > 0) normal += left_normal(e - 1);
+  if ((q - poly_[e + 1]).squaredNorm() == 0.0 && e + 2 < n) normal += left_normal(e + 1);
+  return (p - q).dot(normal) > 0;
 }
 
 double bend_radius(const Polyline2& poly, const Eigen::Vector2d& p, double reach) {

@@ -53,26 +53,41 @@ double distance_to_polygon(const Eigen::Vector2d& p, const Polyline2& closed);
 // outline, where all pairs cost 9M distances at 3,000 points): the same answer when it is below, else
 // {inf, -1}.
 std::pair<double, int> narrowest_part(const Polyline2& closed, double skip, double below = INFINITY);
+// A value per vertex of a polyline low-passed along it by arc length: Gaussian of standard deviation
+// sigma (cm), each vertex weighted by the length of outline it stands for, so uneven spacing does not
+// bias it; truncated at 3 sigma. A closed polyline wraps around; an open one renormalizes at its ends.
+// It smooths values, not positions, so a curve moved by its smoothed gaps does not shrink.
+std::vector<double> lowpass_along(const Polyline2& pts, const std::vector<double>& values, double sigma, bool closed);
 // One pass of (1/4, 1/2, 1/4) smoothing of a closed polyline, blended by `weight` in [0, 1].
 Polyline2 smooth_closed(const Polyline2& closed, double weight);
 
-// Closest-point queries against a fixed closed polygon, bucketed on a uniform grid so that each query
-// looks at the few nearby edges only.
+// Closest-point queries against a fixed closed polygon, or an open curve, bucketed on a uniform grid so
+// that each query looks at the few nearby edges only.
 class PolygonDistance {
  public:
-  explicit PolygonDistance(Polyline2 closed);
+  explicit PolygonDistance(Polyline2 closed) : PolygonDistance(std::move(closed), true) {}
+  // closed = false: an open curve, its edges (pts[i], pts[i + 1]) for i < n - 1; its inside is its left
+  // (the side a counter-clockwise outline's inside is on).
+  PolygonDistance(Polyline2 pts, bool closed);
+  bool closed() const { return closed_; }
   double distance(const Eigen::Vector2d& p) const;
   Eigen::Vector2d closest_point(const Eigen::Vector2d& p) const;
   // The index i of the edge (polygon[i], polygon[i + 1]) that holds the closest point, and that point.
   std::pair<int, Eigen::Vector2d> closest(const Eigen::Vector2d& p) const;
-  // Positive inside the polygon, negative outside.
+  // Positive inside the polygon (an open curve: on its left), negative outside.
   double signed_distance(const Eigen::Vector2d& p) const;
-  // point_in_polygon's answer, from the edges of p's row of the grid only (the same test per edge).
+  // point_in_polygon's answer, from the edges of p's row of the grid only (the same test per edge); an
+  // open curve: whether p is on its left.
   bool inside(const Eigen::Vector2d& p) const;
   const Polyline2& polygon() const { return poly_; }
 
  private:
+  int num_edges() const { return closed_ ? static_cast<int>(poly_.size()) : static_cast<int>(poly_.size()) - 1; }
+  // An open curve's side of p: true on its left (by the closest edge, or both edges at a shared vertex).
+  bool left_of_open(const Eigen::Vector2d& p) const;
+
   Polyline2 poly_;
+  bool closed_ = true;
   Eigen::Vector2d lo_, hi_;
   double cell_ = 1.0;
   int nx_ = 1, ny_ = 1;

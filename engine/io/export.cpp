@@ -79,6 +79,8 @@ std::string report_json(const Model& model, const std::vector<OpReport>& reports
                         {"cycles", r.cycles},
                         {"wall_ms", rounded(r.wall_ms, 100)},
                         {"fit_error", {{"mean", rounded(r.error_mean)}, {"max", rounded(r.error_max)}}}};
+    if (r.input_error_mean >= 0)
+      o["input_error"] = {{"mean", rounded(r.input_error_mean)}, {"max", rounded(r.input_error_max)}};
     if (!r.note.empty()) o["note"] = r.note;
     j["ops"].push_back(std::move(o));
   }

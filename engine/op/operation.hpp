@@ -40,10 +40,16 @@ struct FitStatus {
   bool converged = false;   // the goal was reached (false: gave up, see note)
   double error_mean = 0.0;  // fit error to the op's input, cm
   double error_max = 0.0;
+  // The same model's gap to the user's input as given, where the fit aims at a cleaned version of it
+  // (create: the stroke before its jitter is low-passed); negative where the op has none.
+  double input_error_mean = -1.0, input_error_max = -1.0;
   std::string note;         // why it gave up, or what the user should know
   // The model is unchanged: the engine carries this equilibrium on (Solver::settle) while the operation's
   // while_settling() runs beside it, then calls fit again.
   bool settle = false;
+  // This call only put a finer mesh in place of the fitted coarse one (create's refinement): it moved no
+  // outline, so it is not counted as a fit iteration.
+  bool refined = false;
 };
 
 class Operation {

@@ -25,7 +25,10 @@ std::string fit_line(std::string_view name, const RunProgress& p, const FitStatu
   std::ostringstream out;
   out.setf(std::ios::fixed);
   out.precision(3);
-  out << name << ": fit " << p.fit_iterations << ": error mean " << s.error_mean << " cm, max " << s.error_max
+  out << name << ": ";
+  if (s.refined) out << "refined, before it";
+  else out << "fit " << p.fit_iterations;
+  out << ": error mean " << s.error_mean << " cm, max " << s.error_max
       << " cm, " << p.cycles << " cycles, " << vertices << " vertices, ";
   out.precision(2);
   out << seconds << " s";
@@ -137,6 +140,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
       progress.cycles = cycles_before_reset + solver.status().cycles;
       ++progress.fit_iterations;
       last = op.fit(work);
+      if (last.refined) --progress.fit_iterations;
       check("fit");
       progress.error_mean = last.error_mean;
       progress.error_max = last.error_max;
@@ -188,6 +192,8 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   rep.cycles = progress.cycles;
   rep.error_mean = last.error_mean;
   rep.error_max = last.error_max;
+  rep.input_error_mean = last.input_error_mean;
+  rep.input_error_max = last.input_error_max;
   rep.note = last.note;
   rep.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   document = std::move(work);

@@ -66,6 +66,7 @@ struct OpReport {
   int64_t cycles = 0;
   double wall_ms = 0.0;
   double error_mean = 0.0, error_max = 0.0;
+  double input_error_mean = -1.0, input_error_max = -1.0;  // FitStatus's: to the input as given (< 0: none)
   std::string note;
 };
 

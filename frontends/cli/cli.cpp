@@ -69,6 +69,8 @@ void report_ops(const std::string& label, const std::vector<OpReport>& reports, 
          << (rep.converged ? "converged" : "did not converge") << " after " << rep.iterations << " fit iterations, "
          << rep.cycles << " cycles, " << std::setprecision(0) << rep.wall_ms << " ms; fit error mean "
          << std::setprecision(3) << rep.error_mean << " cm, max " << rep.error_max << " cm";
+    if (rep.input_error_mean >= 0)
+      line << " (to the stroke as drawn: mean " << rep.input_error_mean << " cm, max " << rep.input_error_max << " cm)";
     if (!rep.note.empty()) line << "; " << rep.note;
     err << line.str() << '\n';
   }

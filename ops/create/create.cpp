@@ -4,8 +4,6 @@
 #include "ops/create/create.hpp"
 
 #include <cmath>
-#include <iomanip>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -23,6 +21,9 @@ using create_detail::pillow_vertex_estimate;
 CreateOperation::CreateOperation(Polyline2 stroke, View view, CreateParams params)
     : silhouette_(prepare_silhouette(stroke)), view_(view), params_(params) {
   size_ = bounding_box(silhouette_).diagonal().norm();
+  // A free model drifts and turns as a rigid body, and a pillow's first step is mostly growth.
+  params_.fit.align_rigidly = true;
+  params_.fit.uniform_growth = true;
 }
 
 std::unique_ptr<Operation> CreateOperation::from_input(const OpInput& in) {
@@ -44,18 +45,20 @@ void CreateOperation::construct(Model& model) {
     throw InputError("edge_length " + std::to_string(h) + " cm gives about " + std::to_string(int64_t(estimate(h))) +
                      " vertices, more than the limit of " + std::to_string(int64_t(params::kMaxVertices)));
 
-  // The fabric cannot follow details smaller than an edge; the jitter of a hand (or of a tablet) only
-  // makes the outline ragged. Low-pass the stroke at half the edge length (Gaussian, sigma = h / 2, as
-  // repeated (1/4, 1/2, 1/4) passes over points h / 8 apart) and fit to that.
-  auto smoothed_at = [&](double edge) {
-    Polyline2 dense = resample_closed(silhouette_, edge / 8.0, 64);
+  // The stroke low-passed (Gaussian, standard deviation sigma, as 32 passes of (1/4, 1/2, 1/4) over points
+  // sigma / 4 apart); the raw stroke where that would make it cross itself.
+  auto smoothed_at = [&](double sigma) {
+    Polyline2 dense = resample_closed(silhouette_, sigma / 4.0, 64);
     for (int pass = 0; pass < 32; ++pass) dense = smooth_closed(dense, 1.0);
-    return is_simple_polygon(dense) ? dense : resample_closed(silhouette_, edge / 8.0, 64);
+    return is_simple_polygon(dense) ? dense : resample_closed(silhouette_, sigma / 4.0, 64);
   };
-  Polyline2 smoothed;
+  // The fit's target: the stroke cleaned of the hand's jitter at a scale of the stroke itself, the same
+  // for every edge length (docs/ops/create.md, step 2).
+  const double target_sigma = params_.target_smoothing * size_;
+  // The outline a level is meshed from: the fabric cannot follow details smaller than an edge, so it is
+  // low-passed at half the edge length too.
   auto mesh_at = [&](double edge) {
-    smoothed = smoothed_at(edge);
-    Polyline2 outline = resample_closed(smoothed, edge, 12);
+    Polyline2 outline = resample_closed(smoothed_at(std::max(target_sigma, 0.5 * edge)), edge, 12);
     if (!is_simple_polygon(outline))
       throw InputError("the stroke has parts narrower than the edge length " + std::to_string(edge) +
                        " cm; draw it wider or set a smaller edge_length");
@@ -79,7 +82,6 @@ void CreateOperation::construct(Model& model) {
   // A fine model fits its outline first on a coarse mesh, where a fit step is cheap, and then once or
   // twice at its own edge length (refine()); a stroke the coarse mesh cannot follow (a part narrower than
   // its edge) is fitted at the fine edge length from the start.
-  const double fine_h = h;
   PlanarMesh pm;
   if (model.edge_length > 0 && params_.coarse_vertices > 0 && estimate(h) > 2.0 * params_.coarse_vertices) {
     const double coarse_h = std::sqrt(4.0 * area / (std::sqrt(3.0) * params_.coarse_vertices));
@@ -92,7 +94,6 @@ void CreateOperation::construct(Model& model) {
   } else {
     pm = mesh_at(h);
   }
-  if (h != fine_h) smoothed = smoothed_at(fine_h);  // the fit's target: the stroke as the fine cloth can follow it
   if (model.edge_length <= 0) {
     // The mesher's edges come out shorter than its bound: correct once from the count it produced.
     const double n3 = 2.0 * pm.vertices.size() - per / h;
@@ -128,75 +129,33 @@ void CreateOperation::construct(Model& model) {
   std::vector<Eigen::Vector3d> flat(sides.num_vertices3d);
   for (size_t i = 0; i < pm.vertices.size(); ++i)
     flat[i] = flat[sides.back_v3[i]] = view_.to_world(pm.vertices[i].x(), pm.vertices[i].y(), 0.0);
-  install(model, std::move(sides), pm, flat);
-  target_ = std::make_unique<PolygonDistance>(std::move(smoothed));
-  align_rot_.setIdentity();
-  align_shift_.setZero();
+  fitter_.emplace(smoothed_at(target_sigma), true, view_, params_.fit, size_);
+  stroke_ = std::make_unique<PolygonDistance>(silhouette_);
   remeshes_ = 0;
-  start_level();
+  install(model, std::move(sides), pm, flat);
 }
 
 void CreateOperation::install(Model& model, TwoSided sides, const PlanarMesh& pm, const std::vector<Eigen::Vector3d>& world) {
   rim_ = sides.rim;
   install_two_sided(model, std::move(sides), pm.vertices, world, seam_ids_);
-  const Pattern& pattern = model.pattern;
-  const Patch& front = pattern.patch(front_id_);
-  relaxer_.reset();  // factored when a step first moves this mesh's outline (a refined mesh may need none)
-  tri_area0_.clear();
-  for (const auto& t : front.triangles())
-    tri_area0_.push_back(triangle_area(pm.vertices[t[0]], pm.vertices[t[1]], pm.vertices[t[2]]));
-  Polyline2 outline;
-  for (int32_t v : rim_) outline.push_back(pm.vertices[v]);
-  rim_spacing_ = arc_length_fractions(outline);  // the same topology serves the mirrored back patch
-}
-
-void CreateOperation::start_level() {
-  iteration_ = 0;
-  best_mean_ = INFINITY;
-  since_best_ = 0;
-  last_uniform_demand_ = last_uniform_move_ = 0.0;
-  last_rim_.clear();
+  // The whole rim, the back following as the front's mirror image; a fold blames the rim within about 2.3
+  // of the mesh's edges (on the coarse level too).
+  fit::FitRun run;
+  run.patch = front_id_;
+  run.vertices = rim_;
+  run.closed = true;
+  run.mirror_patch = back_id_;
+  run.fold_reach = 3.0 * model.edge_length * pattern_edge_ / fine_pattern_edge_;
+  fitter_->set_run(model, std::move(run));
 }
 
 FitStatus CreateOperation::finish(FitStatus st, const std::string& why) const {
   st.done = true;
   st.converged = why.empty() || st.error_max <= params_.realizable_max * size_;
   st.note = why;
-  if (!st.converged) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << std::fixed << "not realizable with two patches: the model stays up to " << st.error_max
-        << " cm from the stroke near (" << worst_point_.x() << ", " << worst_point_.y() << ") (" << why << "); ";
-    // A tip is rounded by the stuffing (to about the cloth's local half-width), a notch is bridged by it.
-    const double r = target_ ? bend_radius(target_->polygon(), worst_point_, 2.0 * fine_pattern_edge_) : -1.0;
-    // A part only a few edges wide is the mesh's limit, not the cloth's: its tube has too few triangles
-    // around to inflate (a 1 cm tail converges at edge length 0.15, not at 0.3).
-    const double width = r > 0 ? part_width(worst_point_, 4.0 * cloth_edge_) : INFINITY;
-    if (width < 4.0 * cloth_edge_)
-      msg << "the part there is only about " << width << " cm wide, " << std::setprecision(1) << width / cloth_edge_
-          << " edges of the cloth mesh; set edge_length to about " << std::setprecision(3) << width / 7.0
-          << " cm or less, or draw it wider";
-    else if (r > 0)
-      msg << "the stroke's tip there (radius about " << r << " cm) is sharper than stuffed cloth can be; draw it blunter";
-    else msg << "sharp concavities need more seams";
-    st.note = msg.str();
-  }
+  if (!st.converged)
+    st.note = "not realizable with two patches: " + fitter_->diagnosis(st, why, 2.0 * fine_pattern_edge_, cloth_edge_);
   return st;
-}
-
-double CreateOperation::part_width(const Eigen::Vector2d& tip, double reach) const {
-  // The largest circle inside the stroke whose centre is within reach of the tip: inside a part of width
-  // w longer than reach its radius is w / 2; in a broad body it is about reach.
-  constexpr int kSteps = 24;
-  double half = 0.0;
-  for (int i = -kSteps; i <= kSteps; ++i)
-    for (int j = -kSteps; j <= kSteps; ++j) {
-      const Eigen::Vector2d off(reach * i / kSteps, reach * j / kSteps);
-      if (off.norm() > reach) continue;
-      const Eigen::Vector2d p = tip + off;
-      if (target_->inside(p)) half = std::max(half, target_->distance(p));
-    }
-  return 2.0 * half;
 }
 
 // Registers create with the inputs it must refuse and what its message says (the transactions test

@@ -20,7 +20,7 @@
 namespace plushie::ops {
 
 using create_detail::mesher_budget;
-using create_detail::scale_about_centroid;
+using fit::scale_about_centroid;
 
 Polyline2 CreateOperation::fine_outline(const Pattern& pattern) const {
   // The coarse outline's corners would show as kinks on the fine mesh: low-pass it at the coarse spacing
@@ -59,8 +59,9 @@ FitStatus CreateOperation::refine(Model& model, FitStatus st) {
                   std::to_string(model.edge_length) + " cm; the model is the coarse one";
     return failed;
   }
-  start_level();  // a new fit at the fine level: its own iteration count, stall test and gains
+  fitter_->start_level();  // a new fit at the fine level: its own iteration count, stall test and gains
   st.note = "refined to the design's edge length";
+  st.refined = true;
   return st;
 }
 
@@ -85,7 +86,7 @@ std::optional<CreateOperation::FreshMesh> CreateOperation::mesh_outline(const st
   }
 }
 
-bool CreateOperation::remesh(Model& model, const std::vector<Eigen::Vector2d>& moved_outline,
+bool CreateOperation::remesh(Model& model, const Polyline2& moved_outline,
                              const std::vector<Eigen::Vector2d>& moved_uv) {
   std::optional<FreshMesh> fresh = mesh_outline(moved_outline, pattern_edge_);
   return fresh && place(model, std::move(*fresh), moved_uv, false);

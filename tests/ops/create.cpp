@@ -12,6 +12,7 @@
 #include "support/hand_drawn.hpp"
 #include "support/skip.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
@@ -51,6 +52,7 @@ constexpr bool kSanitized = true;  // 20k vertices through a whole fit: about 1 
 #else
 constexpr bool kSanitized = false;
 #endif
+constexpr const char* kLongFits = "creates at 250k vertices take seconds in Release, an hour instrumented";
 
 TEST_CASE("hand-drawn strokes are cleaned into a closed counter-clockwise silhouette") {
   Polyline2 cw = test::circle(5.0, 50);
@@ -123,22 +125,99 @@ TEST_CASE("six hand-drawn shapes converge at the default resolution, their rims 
   }
 }
 
-TEST_CASE("six hand-drawn shapes converge at about 20k vertices too, their rims on the strokes" *
-          PLUSHIE_SKIP_UNLESS(!kSanitized, "six 20k-vertex fits take minutes instrumented")) {
-  // edge 0.2 cm: 15k to 25k vertices. (Finer, a round body's buckled rim still defeats the fit: the
-  // resolution issue's work.)
-  for (const auto& shape : test::hand_drawn_shapes()) {
-    CAPTURE(shape.name);
-    const Polyline2 raw = test::hand_drawn(shape);
-    const Outcome o = create(raw, 0.2);
-    const double size = bounding_box(prepare_silhouette(raw)).diagonal().norm();
-    CHECK(o.model.mesh.num_vertices() > 12000);
+namespace {
+
+// The simulated silhouette (the rim, the seam between front and back) seen in the view, and the model's
+// extent along the view direction.
+struct Seen {
+  Polyline2 rim;
+  double thickness = 0.0;
+};
+Seen seen_in(const Model& m, const View& view) {
+  Seen s;
+  const Patch& front = m.pattern.patches.front();
+  const auto loops = front.boundary_loops();  // a temporary's element would dangle in the range-for
+  for (int32_t v : loops.front()) s.rim.push_back(view.to_view(m.world(front.vertex3d(v))).head<2>());
+  double lo = INFINITY, hi = -INFINITY;
+  for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) {
+    const double z = view.to_view(m.world(v)).z();
+    lo = std::min(lo, z);
+    hi = std::max(hi, z);
+  }
+  s.thickness = hi - lo;
+  return s;
+}
+
+// Mean two-way distance between two closed outlines.
+double mean_two_way(const Polyline2& a, const Polyline2& b) {
+  const PolygonDistance da(a), db(b);
+  double sum = 0.0;
+  for (const auto& p : a) sum += db.distance(p);
+  for (const auto& p : b) sum += da.distance(p);
+  return sum / static_cast<double>(a.size() + b.size());
+}
+
+// One hand-drawn stroke created at about 2k, 30k and 250k vertices: each converges within the gaps the
+// interface asks for, in at most 1.5 x the 2k fit's steps plus the fine level's own check, and all three
+// are the same toy: silhouettes within 0.5% of the size of each other, thickness within 1%. (A stuffed
+// disc's own discretization error, docs/ops/create.md: its radius 0.8% off the balloon's at 2k, 0.04% at
+// 200k; its thickness 0.5% apart between them.)
+// Pairs with the 2k model may be given looser bounds where 2k cloth cannot make the fine toy (the bean's
+// concave side, below).
+void same_toy_at_every_resolution(const std::string& name, double coarse_silhouette = 0.005, double coarse_thickness = 0.01) {
+  const auto shapes = test::hand_drawn_shapes();
+  const auto shape = *std::find_if(shapes.begin(), shapes.end(), [&](const auto& s) { return s.name == name; });
+  const Polyline2 raw = test::hand_drawn(shape);
+  const double size = bounding_box(prepare_silhouette(raw)).diagonal().norm();
+  std::vector<Seen> seen;
+  int coarse_steps = 0;
+  for (double vertices : {2000.0, 30000.0, 250000.0}) {
+    CAPTURE(vertices);
+    const Outcome o = create(raw, test::edge_length_for(raw, vertices));
+    CHECK(o.model.mesh.num_vertices() > 0.7 * vertices);
+    CHECK(o.model.mesh.num_vertices() < 1.4 * vertices);
     CHECK(o.report.converged);
     CHECK(o.report.error_mean < 0.005 * size);
     CHECK(o.report.error_max < 0.015 * size);
-    CHECK(o.report.iterations <= 12);  // measured 5 to 9
+    // The cleaned target stays within the hand's jitter of the stroke as drawn.
+    CHECK(o.report.input_error_mean < o.report.error_mean + 0.003 * size);
+    if (vertices == 2000.0) coarse_steps = o.report.iterations;
+    else CHECK(o.report.iterations <= 1.5 * coarse_steps + 1);
     check_pattern_invariants(o.model);
+    seen.push_back(seen_in(o.model, View{}));
   }
+  for (size_t i = 0; i < seen.size(); ++i)
+    for (size_t j = i + 1; j < seen.size(); ++j) {
+      CAPTURE(i);
+      CAPTURE(j);
+      CHECK(mean_two_way(seen[i].rim, seen[j].rim) < (i == 0 ? coarse_silhouette : 0.005) * size);
+      CHECK(std::abs(seen[i].thickness - seen[j].thickness) < (i == 0 ? coarse_thickness : 0.01) * seen[j].thickness);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("a hand-drawn circle makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  same_toy_at_every_resolution("circle");
+}
+TEST_CASE("a hand-drawn ellipse makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  same_toy_at_every_resolution("ellipse");
+}
+TEST_CASE("a hand-drawn lobed blob makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  same_toy_at_every_resolution("blob");
+}
+TEST_CASE("a hand-drawn peanut (a neck) makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  same_toy_at_every_resolution("peanut");
+}
+TEST_CASE("a hand-drawn bean (a concave side) makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  // Its 2k model is 2.6% thinner than the 30k and 250k ones, and its silhouette 0.55% of the size from
+  // theirs: the thickness of this outline's toy grows with resolution up to about 30k (8.06 cm at 1k, 8.14
+  // at 5k, 8.22 at 10k, 8.30 at 30k and 250k), as coarse inextensible triangles cannot gather the cloth
+  // that a concave side compresses (a round pillow's own thickness grows 1.3% from 2k to 200k).
+  same_toy_at_every_resolution("bean", 0.006, 0.03);
+}
+TEST_CASE("a hand-drawn pear makes the same toy at 2k, 30k and 250k vertices" * PLUSHIE_SKIP_UNLESS(!kSanitized, kLongFits)) {
+  same_toy_at_every_resolution("pear");
 }
 
 TEST_CASE("strokes that are not a silhouette are refused") {
@@ -464,7 +543,7 @@ TEST_CASE("a fit step the old triangles cannot follow meshes the patch afresh an
   const Design d = load_design_file(test::source_path("examples/bear.json"));
   const Polyline2 stroke = params::read_stroke(d.ops[0], "stroke", "$");
   CreateParams params;
-  params.remesh_below = 1.01;
+  params.fit.remesh_below = 1.01;
   RunOptions options;
   SUBCASE("ADMM") {}
   SUBCASE("the paper's cycle") { options.solver = SolverKind::PaperCycle; }
@@ -500,7 +579,7 @@ TEST_CASE("a sharp concavity is reported, not looped on") {
   }
   const Outcome o = create(s, 0.9);
   // It stops on its own rule (the gap stopped closing), not on the fit's cap on steps (measured: 19 of 20).
-  CHECK(o.report.iterations < CreateParams{}.max_iterations);
+  CHECK(o.report.iterations < CreateParams{}.fit.max_iterations);
   check_pattern_invariants(o.model);
   REQUIRE_FALSE(o.report.converged);
   CHECK(o.report.note.find("not realizable") != std::string::npos);

@@ -44,6 +44,12 @@ struct HandDrawing {
   unsigned seed = 1;
 };
 
+// The edge length at which create meshes a stroke into about `vertices` vertices (front and back): the
+// pillow estimate 4 A / (sqrt(3) h^2), which the mesher exceeds by about 2.2 x.
+inline double edge_length_for(const Polyline2& stroke, double vertices) {
+  return std::sqrt(2.2 * 4.0 * std::abs(signed_area(stroke)) / (std::sqrt(3.0) * vertices));
+}
+
 // The clean outline of `shape`, n points counter-clockwise.
 inline Polyline2 clean_outline(const HandDrawnShape& shape, int n = 2000) {
   Polyline2 p;
