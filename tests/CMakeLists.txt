@@ -15,6 +15,7 @@ add_executable(plushie_tests
   engine/pattern.cpp
   engine/validity.cpp
   engine/two_sided.cpp
+  engine/fitter.cpp
   engine/design.cpp
   ops/create.cpp
   print/print.cpp
@@ -22,7 +23,7 @@ add_executable(plushie_tests
   designer/designer.cpp
   golden/examples.cpp
 )
-target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_surgery plushie_mesher plushie_cholmod doctest::doctest)
+target_link_libraries(plushie_tests PRIVATE plushie_cli_lib plushie_designer plushie_fit plushie_surgery plushie_mesher plushie_cholmod doctest::doctest)
 target_compile_definitions(plushie_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Labels are the doctest test suites (the ThreadSanitizer run takes the "concurrent" ones); a test that

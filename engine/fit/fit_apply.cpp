@@ -41,10 +41,11 @@ void hold_back(int attempt, const std::vector<uint8_t>& blame, std::vector<doubl
 // Blames the run vertices where the moved run crosses itself: each crossing edge and two on each side.
 void blame_crossings(const Polyline2& outline, bool closed, std::vector<uint8_t>& blame) {
   const int nr = static_cast<int>(outline.size());
+  if (nr == 0 || blame.size() != outline.size()) return;
   auto blame_edge = [&](int e) {
     for (int d = -2; d <= 3; ++d) {
-      const int k = closed ? (e + d + nr) % nr : std::clamp(e + d, 0, nr - 1);
-      blame[static_cast<size_t>(k)] = 1;
+      const int k = closed ? ((e + d) % nr + nr) % nr : std::clamp(e + d, 0, nr - 1);
+      if (k >= 0 && k < nr) blame[static_cast<size_t>(k)] = 1;
     }
   };
   if (closed) {
@@ -312,7 +313,10 @@ void OutlineFitter::follow_partners(Model& model, const std::vector<Eigen::Vecto
         const auto [along, across] = seam_frame(mine, i, uv0, normal0[v]);
         const int32_t p = theirs.vertices[i];
         const auto [their_along, their_across] = seam_frame(theirs, i, their_uv, their_normal[p]);
-        auto& slot = moves[theirs.patch][p];
+        auto& per_patch = moves[theirs.patch];
+        auto slot_at = per_patch.find(p);
+        if (slot_at == per_patch.end()) slot_at = per_patch.emplace(p, std::pair{Eigen::Vector2d(0, 0), 0}).first;
+        auto& slot = slot_at->second;  // Eigen's vectors start uninitialized: never default-made
         slot.first += d.dot(along) * their_along + d.dot(across) * their_across;
         ++slot.second;
       }
