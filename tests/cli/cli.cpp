@@ -134,6 +134,13 @@ TEST_CASE("run writes the four outputs and they agree with each other") {
   const auto report = nlohmann::json::parse(test::read_file(out / "report.json"));
   CHECK(report["ops"][0]["name"] == "create");
   CHECK(report["ops"][0]["converged"] == true);
+  // The gap to the stroke as drawn beside the gap to the cleaned target: both there, near each other.
+  const auto& fit_error = report["ops"][0]["fit_error"];
+  const auto& input_error = report["ops"][0]["input_error"];
+  REQUIRE(input_error.is_object());
+  CHECK(input_error["mean"].get<double>() > 0.0);
+  CHECK(std::abs(input_error["mean"].get<double>() - fit_error["mean"].get<double>()) < 0.05);
+  CHECK(input_error["max"].get<double>() >= 0.5 * fit_error["max"].get<double>());
   CHECK(report["model"]["vertices"].get<size_t>() == verts.size());
   CHECK(report["model"]["max_stretch"].get<double>() == doctest::Approx(worst).epsilon(0.01));
   const std::string svg = test::read_file(out / "pattern.svg");
