@@ -10,6 +10,7 @@ add_library(plushie_engine
   geom/laplacian.cpp
   geom/triangle_locator.cpp
   geom/surface_smoothing.cpp
+  query/surface_query.cpp
   sim/pressure.cpp
   sim/stretch.cpp
   sim/paper_cycle.cpp

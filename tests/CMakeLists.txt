@@ -16,6 +16,7 @@ add_executable(plushie_tests
   engine/validity.cpp
   engine/two_sided.cpp
   engine/fitter.cpp
+  engine/surface_query.cpp
   engine/design.cpp
   ops/create.cpp
   print/print.cpp

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/query/surface_query.hpp"
+
 namespace plushie::designer {
 
 bool gesture_available(GestureKind kind, const OperationRegistry& registry) {
@@ -19,68 +21,10 @@ bool gesture_available(GestureKind kind, const OperationRegistry& registry) {
 Controller::Controller(Document& doc, Session& session, Camera& camera, const OperationRegistry& registry)
     : doc_(doc), session_(session), camera_(camera), registry_(registry) {}
 
-namespace {
-
-bool in_triangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
-  if (std::abs(cross(b - a, c - a)) < 1e-9) return false;  // seen edge-on: covers no area
-  const double d1 = cross(b - a, p - a), d2 = cross(c - b, p - b), d3 = cross(a - c, p - c);
-  const bool neg = d1 < 0 || d2 < 0 || d3 < 0, pos = d1 > 0 || d2 > 0 || d3 > 0;
-  return !(neg && pos);
-}
-
-// The model's triangles projected to the screen and binned in 16-pixel cells, so that hit-testing a
-// stroke costs one pass over the triangles plus a few tests per point, however long the stroke is.
-class ScreenHits {
- public:
-  ScreenHits(const Model& m, const Camera& cam, const Viewport& vp) : vp_(vp) {
-    cols_ = std::max(1, (vp.width + kCell - 1) / kCell);
-    rows_ = std::max(1, (vp.height + kCell - 1) / kCell);
-    bins_.resize(static_cast<size_t>(cols_) * rows_);
-    screen_.resize(m.mesh.num_vertices());
-    for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) screen_[v] = cam.project(m.world(v), vp);
-    tri_ = &m.mesh.tri;
-    for (int32_t f = 0; f < m.mesh.num_faces(); ++f) {
-      const auto& t = m.mesh.tri[f];
-      Eigen::Vector2d lo = screen_[t[0]].cwiseMin(screen_[t[1]]).cwiseMin(screen_[t[2]]);
-      Eigen::Vector2d hi = screen_[t[0]].cwiseMax(screen_[t[1]]).cwiseMax(screen_[t[2]]);
-      const int c0 = cell(lo.x() - vp.x, cols_), c1 = cell(hi.x() - vp.x, cols_);
-      const int r0 = cell(lo.y() - vp.y, rows_), r1 = cell(hi.y() - vp.y, rows_);
-      if (c0 < 0 || r0 < 0) continue;  // wholly outside the view
-      for (int r = r0; r <= r1; ++r)
-        for (int c = c0; c <= c1; ++c) bins_[static_cast<size_t>(r) * cols_ + c].push_back(f);
-    }
-  }
-  bool hit(const Eigen::Vector2d& p) const {
-    if (!vp_.contains(p)) return false;
-    const int c = cell(p.x() - vp_.x, cols_), r = cell(p.y() - vp_.y, rows_);
-    for (int32_t f : bins_[static_cast<size_t>(r) * cols_ + c]) {
-      const auto& t = (*tri_)[f];
-      if (in_triangle(p, screen_[t[0]], screen_[t[1]], screen_[t[2]])) return true;
-    }
-    return false;
-  }
-
- private:
-  static constexpr int kCell = 16;
-  // The cell of a coordinate, clamped to the grid; -1 when the coordinate is not finite.
-  static int cell(double d, int n) {
-    if (!std::isfinite(d)) return -1;
-    return static_cast<int>(std::clamp(std::floor(d / kCell), 0.0, double(n - 1)));
-  }
-  Viewport vp_;
-  int cols_ = 1, rows_ = 1;
-  std::vector<std::vector<int32_t>> bins_;
-  std::vector<Eigen::Vector2d> screen_;
-  const std::vector<std::array<int32_t, 3>>* tri_ = nullptr;
-};
-
-}  // namespace
-
 bool Controller::over_model(const Eigen::Vector2d& px) const {
   const Model& m = doc_.model();
   if (m.mesh.num_faces() == 0 || !view3d.contains(px)) return false;
-  return ScreenHits(m, camera_, view3d).hit(px);
+  return SurfaceQuery(m, camera_.view).over(camera_.to_view_plane(px, view3d));
 }
 
 std::vector<std::vector<Eigen::Vector2d>> Controller::seam_lines() const {
@@ -105,8 +49,11 @@ bool Controller::over_seam(const Eigen::Vector2d& px) const {
 void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
   std::vector<bool> on(stroke.size());
   if (!doc_.empty()) {
-    const ScreenHits hits(doc_.model(), camera_, view3d);  // one projection for the whole stroke
-    for (size_t i = 0; i < stroke.size(); ++i) on[i] = hits.hit(stroke[i]);
+    // The engine's query, as an operation replayed from the design file asks it: one projection for the
+    // whole stroke.
+    const SurfaceQuery hits(doc_.model(), camera_.view);
+    for (size_t i = 0; i < stroke.size(); ++i)
+      on[i] = view3d.contains(stroke[i]) && hits.over(camera_.to_view_plane(stroke[i], view3d));
   }
   const bool empty = doc_.empty() && !session_.busy();
   const Gesture g = classify_stroke(stroke, on, empty);
