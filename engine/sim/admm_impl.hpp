@@ -143,6 +143,8 @@ struct AdmmSolver::Impl {
   bool rho_balanced = false;       // this reset's balancing check has fired
   bool rho_soft_failed = false;    // the softer penalty swung since the last cold reset: not again
   bool stress_lagged = false;      // this equilibrium met the balancing rule (on a small mesh too)
+  double best_force = INFINITY;    // the lowest force imbalance of this equilibrium (the plateau rule) ...
+  int64_t best_at = 0;             // ... and the iteration it was reached
   double rho_soft_residual = 0.0;  // the force residual when it was softened
   double rho_soft_stretch = 0.0;   // and the stretch residual (0: taken at the next check)
   // The numeric factorization of K's values (the caller holds a CholmodGuard).

@@ -236,6 +236,8 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   s.force_residual = s.gather(mesh, true);
   s.rho_soft_stretch = 0.0;  // a carried soft penalty is judged against this equilibrium's first check
   status_ = {};
+  s.best_force = INFINITY;
+  s.best_at = 0;
   phase_times_ = {};
   status_.residual = s.force_residual;
   stretch_residual_ = 0.0;
@@ -325,6 +327,15 @@ SimStatus AdmmSolver::run(SimMesh& mesh, int64_t budget) {
                          (s.force_residual < tolerance_factor_ * params_.residual_tolerance &&
                           stretch_residual_ < tolerance_factor_ * params_.stretch_residual_tolerance);
     status_.converged = within && settled;
+    if (settle_until_ < 0 && params_.plateau_iterations > 0) {
+      if (s.force_residual < 0.98 * s.best_force) {
+        s.best_force = s.force_residual;
+        s.best_at = status_.cycles;
+      } else if (s.force_residual < params_.plateau_tolerance * params_.residual_tolerance &&
+                 stretch_residual_ < params_.stretch_residual_tolerance && status_.cycles - s.best_at >= params_.plateau_iterations) {
+        status_.converged = true;
+      }
+    }
     status_.exhausted = !status_.converged && status_.exhausted;
     if (settle_until_ < 0) balance_rho(mesh);  // the verdict is the equilibrium's, not the settling's
   }

@@ -83,6 +83,12 @@ struct AdmmParams {
   double settle_tolerance = 0.2;
   int64_t settle_iterations = 600;
   int64_t max_iterations = 20000;             // guard
+  // An equilibrium whose force imbalance has not fallen by 2% for plateau_iterations, while it is within
+  // plateau_tolerance times its tolerance and the stretch within its own, is as settled as the cloth
+  // gets: a long, evenly compressed rim buckles into crimps that swing the imbalance about its tolerance
+  // (a hand-drawn round body at 250k vertices hovered at 1.0-1.25 x for 150 iterations). 0: off.
+  int64_t plateau_iterations = 48;
+  double plateau_tolerance = 1.5;
 };
 
 class AdmmSolver final : public Solver {

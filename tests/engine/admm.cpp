@@ -201,6 +201,42 @@ TEST_CASE("ADMM's settle carries an equilibrium on to its tighter rule or its bo
   CHECK(warm.residual >= defaults.settle_tolerance * defaults.residual_tolerance);
 }
 
+TEST_CASE("ADMM ends an equilibrium whose force imbalance has stopped falling near its tolerance (the plateau rule)") {
+  // Where the imbalance keeps falling to the tolerance, the rule never fires: the same iterations, the
+  // same shape as without it.
+  AdmmParams off;
+  off.plateau_iterations = 0;
+  Model a = test::pillow(5.0, 0.3), b = test::pillow(5.0, 0.3);
+  AdmmSolver with_rule, without_rule(off);
+  const SimStatus ra = stuff(with_rule, a), rb = stuff(without_rule, b);
+  CHECK(ra.cycles == rb.cycles);
+  CHECK(a.mesh.x == b.mesh.x);
+  // A tolerance the cloth cannot reach (its imbalance flattens out far above it): with the plateau
+  // admitted at any level the solve ends converged once the imbalance has not fallen by 2% for the
+  // plateau's iterations; without the rule it runs to its guard.
+  AdmmParams unreachable;
+  unreachable.residual_tolerance = 1e-9;
+  unreachable.stretch_residual_tolerance = 1.0;
+  unreachable.plateau_tolerance = 1e12;
+  unreachable.plateau_iterations = 40;
+  unreachable.max_iterations = 3000;
+  Model c = test::pillow(5.0, 0.3);
+  AdmmSolver plateau(unreachable);
+  plateau.reset(c.mesh);
+  const SimStatus rc = plateau.run(c.mesh, 100000);
+  CHECK(rc.converged);
+  CHECK(rc.cycles >= 40);
+  CHECK(rc.cycles < unreachable.max_iterations);
+  unreachable.plateau_iterations = 0;
+  Model d = test::pillow(5.0, 0.3);
+  AdmmSolver guard(unreachable);
+  guard.reset(d.mesh);
+  const SimStatus rd = guard.run(d.mesh, 100000);
+  CHECK_FALSE(rd.converged);
+  CHECK(rd.exhausted);
+  CHECK(rd.cycles >= unreachable.max_iterations);
+}
+
 TEST_CASE("ADMM warm starts: a small change of the pattern reaches its new equilibrium in a few iterations") {
   Model m = test::pillow(5.0, 0.3);
   AdmmSolver s;
