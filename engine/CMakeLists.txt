@@ -11,6 +11,7 @@ add_library(plushie_engine
   geom/triangle_locator.cpp
   geom/surface_smoothing.cpp
   query/surface_query.cpp
+  query/sweep_cut.cpp
   sim/pressure.cpp
   sim/stretch.cpp
   sim/paper_cycle.cpp
@@ -56,7 +57,7 @@ target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen plushie_engine PRIVATE
 
 # Pattern surgery: edits of the pattern that keep its invariants (engine/surgery/); it meshes with the
 # mesher above.
-add_library(plushie_surgery surgery/two_sided.cpp)
+add_library(plushie_surgery surgery/two_sided.cpp surgery/cut_pattern.cpp)
 target_include_directories(plushie_surgery PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_surgery PUBLIC plushie_mesher plushie_engine)
 

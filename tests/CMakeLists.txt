@@ -17,6 +17,8 @@ add_executable(plushie_tests
   engine/two_sided.cpp
   engine/fitter.cpp
   engine/surface_query.cpp
+  engine/sweep_cut.cpp
+  engine/cut_pattern.cpp
   engine/design.cpp
   ops/create.cpp
   print/print.cpp

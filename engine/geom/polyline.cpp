@@ -531,9 +531,14 @@ bool PolygonDistance::left_of_open(const Eigen::Vector2d& p) const {
     const double l = t.norm();
     return l > 0 ? Eigen::Vector2d(-t.y() / l, t.x() / l) : Eigen::Vector2d(0, 0);
   };
+  // Whether the closest point is an end of the edge, by p's parameter along it (the point itself, a + t (b
+  // - a) rounded, need not equal the end exactly).
+  const Eigen::Vector2d d = poly_[e + 1] - poly_[e];
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? (p - poly_[e]).dot(d) / len2 : 0.0;
   Eigen::Vector2d normal = left_normal(e);
-  if ((q - poly_[e]).squaredNorm() == 0.0 && e > 0) normal += left_normal(e - 1);
-  if ((q - poly_[e + 1]).squaredNorm() == 0.0 && e + 2 < n) normal += left_normal(e + 1);
+  if (t <= 0.0 && e > 0) normal += left_normal(e - 1);
+  if (t >= 1.0 && e + 2 < n) normal += left_normal(e + 1);
   return (p - q).dot(normal) > 0;
 }
 

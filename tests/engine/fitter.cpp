@@ -101,6 +101,14 @@ TEST_CASE("an open curve's distance and side: its left is inside, its ends are e
   CHECK(corner.signed_distance({7, 0}) == doctest::Approx(-2.0));
   CHECK(corner.signed_distance({4, 0}) == doctest::Approx(std::sqrt(0.5)));
   CHECK(corner.signed_distance({5.5, 0.5}) < 0.0);  // nearest the corner itself, beyond both edges
+  // Nearest a sharp V's tip from below: beyond both of its edges, so outside, though the tip is reached
+  // as an edge's rounded end (a + 1 (b - a) need not be b).
+  const PolygonDistance w({{-8.0, 6.0}, {-1.5, 1.2}, {0.0, 8.0}, {1.5, 1.2}, {8.0, 6.0}}, false);
+  for (double x : {-0.2, -0.1, 0.0, 0.1, 0.2}) {
+    CAPTURE(x);
+    CHECK(w.signed_distance({x, 0.8}) < 0.0);
+  }
+  CHECK(w.signed_distance({-1.5, 3.0}) > 0.0);  // inside the V
   CHECK_THROWS(PolygonDistance({{1, 1}}, false));
 }
 

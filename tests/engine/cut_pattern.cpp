@@ -1,0 +1,124 @@
+// engine/surgery/cut_pattern: a stuffed pillow's pattern cut along a swept stroke, with exact
+// expectations: what the cut does not touch keeps its (u, v) and 3D position bit for bit, seams stay
+// paired point by point through every split, and the open edges are the cut's loop.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "engine/query/sweep_cut.hpp"
+#include "engine/sim/admm_solver.hpp"
+#include "engine/surgery/cut_pattern.hpp"
+#include "support/fixtures.hpp"
+
+using namespace plushie;
+
+namespace {
+
+Model stuffed_pillow(double radius, double edge) {
+  Model m = test::pillow(radius, edge);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  REQUIRE(s.run(m.mesh, 100000).converged);
+  return m;
+}
+
+// Every seam of the cut pattern sews the same 3D vertices on both sides, with sides of equal length.
+void check_seams_paired(const Pattern& p) {
+  for (const Seam& seam : p.seams) {
+    CAPTURE(seam.id);
+    REQUIRE(seam.sides[0].vertices.size() == seam.sides[1].vertices.size());
+    CHECK(seam.sides[0].vertices.size() >= 2);
+    const Patch& a = p.patch(seam.sides[0].patch);
+    const Patch& b = p.patch(seam.sides[1].patch);
+    for (size_t i = 0; i < seam.sides[0].vertices.size(); ++i)
+      CHECK(a.vertex3d(seam.sides[0].vertices[i]) == b.vertex3d(seam.sides[1].vertices[i]));
+  }
+  CHECK(p.max_seam_mismatch() < 1e-9);
+}
+
+}  // namespace
+
+TEST_CASE("cutting a pillow's pattern along a straight swept stroke keeps what it does not touch, bit for bit") {
+  const Model m = stuffed_pillow(4.0, 0.4);
+  const Polyline2 stroke{{1.0, -9.0}, {1.0, 9.0}};  // upwards at x = 1: x > 1 is removed
+  const std::vector<double> sides = sweep_sides(m, View{}, stroke, 0.02);
+  const PatternCut cut = cut_pattern(m.pattern, sides);
+  REQUIRE(cut.pattern.patches.size() == 2);
+  CHECK(cut.pattern.patches[0].id == m.pattern.patches[0].id);
+  CHECK(cut.pattern.patches[1].id == m.pattern.patches[1].id);
+  CHECK(cut.pattern.next_patch_id == m.pattern.next_patch_id);
+  for (size_t pi = 0; pi < 2; ++pi) {
+    const Patch& now = cut.pattern.patches[pi];
+    const Patch& was = m.pattern.patch(cut.patches[pi].old_id);
+    CHECK(now.validity_problem() == "");
+    CHECK(now.area() < was.area());
+    int kept = 0, crossings = 0;
+    for (int32_t v = 0; v < now.num_vertices(); ++v) {
+      const int32_t from = cut.patches[pi].vertex_from[v];
+      if (from >= 0) {
+        ++kept;
+        CHECK(now.uv(v) == was.uv(from));  // exactly
+        CHECK(cut.vertex3d_from[now.vertex3d(v)] == was.vertex3d(from));
+      } else {
+        ++crossings;
+        CHECK(cut.vertex3d_from[now.vertex3d(v)] == -1);
+      }
+    }
+    CHECK(kept > 100);
+    CHECK(crossings > 5);
+    // Each new triangle lies in the old triangle it came from.
+    const auto old_tris = was.triangles();
+    const auto tris = now.triangles();
+    for (size_t t = 0; t < tris.size(); ++t) {
+      const Eigen::Vector2d c = (now.uv(tris[t][0]) + now.uv(tris[t][1]) + now.uv(tris[t][2])) / 3.0;
+      const auto& o = old_tris[cut.patches[pi].triangle_from[t]];
+      const Polyline2 tri{was.uv(o[0]), was.uv(o[1]), was.uv(o[2])};
+      CHECK((point_in_polygon(c, tri) || distance_to_polygon(c, tri) < 1e-9));
+    }
+  }
+  // The rim's right seam is cut twice: its two ends stay, as two seams; the left one is whole.
+  CHECK(cut.pattern.seams.size() == m.pattern.seams.size() + 1);
+  CHECK(cut.pattern.next_seam_id == m.pattern.next_seam_id + 1);
+  check_seams_paired(cut.pattern);
+  // The open edges are the cut's loop: as many as its crossings, over the two patches.
+  const auto loops = sweep_loops(m, View{}, stroke, sides);
+  REQUIRE(loops.size() == 1);
+  size_t open = 0;
+  for (const auto& e : cut.open_edges) open += e.size();
+  CHECK(open == loops.front().crossings.size());
+  // Carried onto the new 3D ids: kept vertices exactly where they were, crossings on the plane x = 1.
+  const std::vector<Eigen::Vector3d> p = carried_positions(cut, m);
+  REQUIRE(p.size() == static_cast<size_t>(cut.pattern.num_vertices3d()));
+  for (size_t v = 0; v < p.size(); ++v) {
+    if (cut.vertex3d_from[v] >= 0) CHECK(p[v] == m.world(cut.vertex3d_from[v]));
+    else CHECK(std::abs(p[v].x() - 1.0) < 0.02 + 1e-9);
+  }
+}
+
+TEST_CASE("a cut that leaves a patch in two pieces gives the larger the patch's id and the other a new one") {
+  const Model m = stuffed_pillow(4.0, 0.4);
+  // Dipping into the top twice, deeper on the left: two wedges stay on each side, the left one larger.
+  const Polyline2 w{{-8.0, 6.0}, {-1.5, 0.6}, {0.0, 8.0}, {1.5, 1.6}, {8.0, 6.0}};
+  const PatternCut cut = cut_pattern(m.pattern, sweep_sides(m, View{}, w, 0.02));
+  REQUIRE(cut.pattern.patches.size() == 4);
+  CHECK(cut.pattern.next_patch_id == m.pattern.next_patch_id + 2);
+  for (size_t pi = 0; pi < 4; ++pi) {
+    const Patch& now = cut.pattern.patches[pi];
+    CHECK(now.validity_problem() == "");
+    if (now.id < m.pattern.next_patch_id) {
+      CHECK(now.id == cut.patches[pi].old_id);
+      // The piece that keeps the id is the larger of the two cut from that patch.
+      for (size_t pj = 0; pj < 4; ++pj)
+        if (pj != pi && cut.patches[pj].old_id == now.id) CHECK(cut.pattern.patches[pj].area() < now.area());
+    }
+  }
+  check_seams_paired(cut.pattern);
+}
+
+TEST_CASE("cut_pattern refuses sides that do not fit the pattern") {
+  const Model m = test::pillow(3.0, 0.8);
+  CHECK_THROWS_AS(cut_pattern(m.pattern, std::vector<double>(3, 1.0)), std::invalid_argument);
+  std::vector<double> zero(m.pattern.num_vertices3d(), 1.0);
+  zero[0] = 0.0;
+  CHECK_THROWS_AS(cut_pattern(m.pattern, zero), std::invalid_argument);
+}
