@@ -175,3 +175,20 @@ TEST_CASE("seam partners moved by their seams' frames make a mirrored back the f
   CHECK(apart < 1e-9);
   CHECK(mirror_gap < 1e-9);
 }
+
+TEST_CASE("the fitter refuses a run that is not on its patch's outline") {
+  Model m = flat_pillow(test::circle(4.0, 60), 0.8);
+  fit::OutlineFitter fitter({{0, 0}, {1, 0}}, false, View{}, {}, 8.0);
+  fit::FitRun run;
+  run.patch = 0;
+  run.closed = false;
+  const auto boundary = m.pattern.patch(0).boundary_flags();
+  int32_t inner = 0;
+  while (boundary[inner]) ++inner;
+  run.vertices = {m.pattern.patch(0).boundary_loops().front()[0], inner};
+  CHECK_THROWS_WITH_AS(fitter.set_run(m, run), doctest::Contains("is not on patch 0's outline"), std::invalid_argument);
+  run.vertices = {m.pattern.patch(0).boundary_loops().front()[0]};
+  CHECK_THROWS_AS(fitter.set_run(m, run), std::invalid_argument);
+  run.patch = 7;
+  CHECK_THROWS(fitter.set_run(m, run));
+}
