@@ -7,6 +7,7 @@
 
 #include "engine/query/sweep_cut.hpp"
 #include "engine/sim/admm_solver.hpp"
+#include "engine/surgery/cross_section.hpp"
 #include "engine/surgery/cut_pattern.hpp"
 #include "support/fixtures.hpp"
 
@@ -121,4 +122,40 @@ TEST_CASE("cut_pattern refuses sides that do not fit the pattern") {
   std::vector<double> zero(m.pattern.num_vertices3d(), 1.0);
   zero[0] = 0.0;
   CHECK_THROWS_AS(cut_pattern(m.pattern, zero), std::invalid_argument);
+}
+
+TEST_CASE("a straight cut's loop unrolls to the cross-section's true shape, and takes the lengths it is sewn to") {
+  const Model m = stuffed_pillow(4.0, 0.4);
+  const Polyline2 stroke{{1.0, -9.0}, {1.0, 9.0}};
+  // Vertices pushed off the plane by at most 1e-7 cm: the crossings lie on it.
+  const auto loops = sweep_loops(m, View{}, stroke, sweep_sides(m, View{}, stroke, 1e-7));
+  REQUIRE(loops.size() == 1);
+  const UnrolledLoop u = unroll_loop(loops.front());
+  const size_t n = u.outline.size();
+  REQUIRE(n == loops.front().crossings.size());
+  CHECK(signed_area(u.outline) > 0);
+  CHECK(is_simple_polygon(u.outline));
+  // The stroke is straight: the swept surface is the plane x = 1, and the unrolled edges are the 3D ones.
+  std::vector<double> lengths;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d a = loops.front().crossings[u.crossing[k]].world;
+    const Eigen::Vector3d b = loops.front().crossings[u.crossing[(k + 1) % n]].world;
+    CHECK((u.outline[(k + 1) % n] - u.outline[k]).norm() == doctest::Approx((b - a).norm()).epsilon(1e-5));
+    lengths.push_back(1.1 * (b - a).norm() * (k % 2 ? 1.04 : 0.96));  // a pattern's lengths: longer, uneven
+  }
+  const Polyline2 sized = with_edge_lengths(u.outline, lengths);
+  double total = 0.0, want = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    total += (sized[(k + 1) % n] - sized[k]).norm();
+    want += lengths[k];
+  }
+  CHECK(total == doctest::Approx(want).epsilon(1e-12));
+  // Each edge within 5% of its length (the outline's shape is kept, so its corners shorten the chords
+  // a little), and the whole within 1% of the sum, as a seam's sides must be.
+  for (size_t k = 0; k < n; ++k) CHECK((sized[(k + 1) % n] - sized[k]).norm() == doctest::Approx(lengths[k]).epsilon(0.05));
+  CHECK(is_simple_polygon(sized));
+  CHECK_THROWS_AS(with_edge_lengths(u.outline, std::vector<double>(n, -1.0)), std::invalid_argument);
+  SweepLoop open = loops.front();
+  open.closed = false;
+  CHECK_THROWS_AS(unroll_loop(open), std::invalid_argument);
 }
