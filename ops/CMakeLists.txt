@@ -3,6 +3,7 @@
 # its own folder, nothing in engine/.
 set(PLUSHIE_OPERATIONS
   create
+  cut
 )
 
 foreach(op IN LISTS PLUSHIE_OPERATIONS)

@@ -21,6 +21,7 @@ add_executable(plushie_tests
   engine/cut_pattern.cpp
   engine/design.cpp
   ops/create.cpp
+  ops/cut.cpp
   print/print.cpp
   cli/cli.cpp
   designer/designer.cpp

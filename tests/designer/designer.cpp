@@ -246,20 +246,30 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   CHECK(ctl.over_model({400, 300}));
   CHECK_FALSE(ctl.over_model({20, 20}));
 
-  // A stroke across the model is a cut, which has no operation yet: said, not faked.
-  const auto cut = line({100, 300}, {700, 300}, 40);
+  // A stroke across the model is a cut: it runs on the worker as the create did, and adds a patch.
+  const auto cut = line({100, 330}, {700, 330}, 40);
   ctl.finish_stroke(cut);
   CHECK(ctl.last_gesture == GestureKind::Cut);
-  CHECK(ctl.status().find("not available") != std::string::npos);
-  CHECK_FALSE(session.busy());
+  CHECK(session.busy());
+  session.wait_idle();
+  session.poll();
+  REQUIRE(doc.state().design.ops.size() == 2);
+  CHECK(doc.state().design.ops[1]["op"] == "cut");
+  CHECK(doc.model().pattern.patches.size() == 3);
+  // A part has no operation yet: said, not faked.
   ctl.finish_stroke(line({380, 300}, {420, 310}, 10));
   CHECK(ctl.last_gesture == GestureKind::Part);
+  CHECK(ctl.status().find("not available") != std::string::npos);
+  CHECK_FALSE(session.busy());
 
   InputEvent undo;
   undo.type = InputEvent::Type::Key;
   undo.key = 'Z';
   undo.mods = kModCtrl;
-  ctl.handle(undo);
+  ctl.handle(undo);  // the cut
+  CHECK(doc.state().design.ops.size() == 1);
+  CHECK(doc.model().pattern.patches.size() == 2);
+  ctl.handle(undo);  // the create
   CHECK(doc.empty());
   undo.mods = kModCtrl | kModShift;
   ctl.handle(undo);

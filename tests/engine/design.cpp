@@ -137,12 +137,12 @@ TEST_CASE("every op of a design is read before the first runs: a mistake in a la
   std::string error;
   try {
     replay_design(parse_design(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) +
-                               R"(},{"op":"cut","stroke":[[0,-5],[0,5]]}]})"),
+                               R"(},{"op":"bogus-op","stroke":[[0,-5],[0,5]]}]})"),
                   ops::default_registry(), options);
   } catch (const InputError& e) {
     error = e.what();
   }
-  CHECK(error.find("op 1 (cut): unknown operation") == 0);
+  CHECK(error.find("op 1 (bogus-op): unknown operation") == 0);
   CHECK(logged == 0);
   // A bad field in a later op, too.
   CHECK(replay_error(R"({"plushie":1,"ops":[{"op":"create",)" + std::string(kTriangle) + R"(},{"op":"create"}]})") ==

@@ -1,0 +1,388 @@
+// The cut operation (docs/ops/cut.md): the body cut along the swept stroke by the surgery layer, each
+// loop closed by its unrolled cross-section, meshed and sewn to the cut edges, the stuffed shape carried
+// over. Refusals leave the model as it was (the runner works on a copy).
+#include "ops/cut/cut.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/core/error.hpp"
+#include "engine/geom/mesher.hpp"
+#include "engine/op/params.hpp"
+#include "engine/query/surface_query.hpp"
+#include "engine/query/sweep_cut.hpp"
+#include "engine/surgery/cross_section.hpp"
+#include "engine/surgery/cut_pattern.hpp"
+
+namespace plushie::ops {
+
+namespace {
+
+std::string place(const Eigen::Vector2d& p) {
+  std::ostringstream s;
+  s.precision(2);
+  s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+
+struct UnionFind {
+  std::vector<int32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int32_t find(int32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void join(int32_t a, int32_t b) { parent[find(a)] = find(b); }
+};
+
+// A body patch as flat arrays while the caps' extra outline points are split into its cut edges.
+struct BodyArrays {
+  int32_t id = 0;
+  std::string name, part;
+  std::vector<Eigen::Vector2d> uv;
+  std::vector<int32_t> v3;
+  std::vector<std::array<int32_t, 3>> tris;
+  std::vector<int32_t> tri_from;  // the old model's face index each triangle lies on
+};
+
+}  // namespace
+
+CutOperation::CutOperation(Polyline2 stroke, View view) : view_(view) {
+  for (const auto& p : stroke)
+    if (!p.allFinite()) throw InputError("the cut stroke has a point that is not a finite number");
+  stroke_ = remove_duplicates(stroke, 1e-9, false);
+  if (stroke_.size() < 2) throw InputError("the cut stroke has fewer than two distinct points");
+  if (open_length(stroke_) < 1e-3) throw InputError("the cut stroke is too short (under 0.01 mm) to cut anything");
+  const auto [i, j] = first_self_intersection(stroke_);
+  if (i >= 0)
+    throw InputError("the cut stroke crosses itself near " +
+                     place(intersection_point(stroke_[i], stroke_[i + 1], stroke_[j], stroke_[j + 1])) +
+                     "; draw it as one line across the model");
+}
+
+std::unique_ptr<Operation> CutOperation::from_input(const OpInput& in) {
+  params::check_fields(in.params, {"op", "stroke", "view"}, in.path);
+  return std::make_unique<CutOperation>(params::read_stroke(in.params, "stroke", in.path), in.view);
+}
+
+void CutOperation::construct(Model& model) {
+  if (model.pattern.patches.empty()) throw InputError("cut needs a model: the canvas is empty (create one first)");
+  const SurfaceQuery seen(model, view_);
+  if (seen.over(stroke_.front()))
+    throw InputError("the cut stroke starts on the model at " + place(stroke_.front()) + "; start it outside the model");
+  if (seen.over(stroke_.back()))
+    throw InputError("the cut stroke ends on the model at " + place(stroke_.back()) + "; end it outside the model");
+  const double edge = model.edge_length > 0 ? model.edge_length : model.mesh.mean_rest_length();
+  // Vertices nearer the swept surface than a quarter of an edge are pushed off it, so the split triangles
+  // are no thinner than that: slivers' short edges are where the stretch limit holds worst (at 5% of an
+  // edge, 7% stretch on a 0.06 cm edge of a cut at 8k vertices). The cut then wanders by up to a quarter
+  // edge about the stroke.
+  const std::vector<double> sides = sweep_sides(model, view_, stroke_, 0.25 * edge);
+  const std::vector<SweepLoop> loops = sweep_loops(model, view_, stroke_, sides);
+  if (loops.empty()) throw InputError("the cut stroke does not cross the model: it removes nothing or everything");
+  for (const SweepLoop& loop : loops)
+    if (!loop.closed || loop.crossings.size() < 3) throw std::logic_error("cut: a loop of the cut is not closed");
+  PatternCut cut = cut_pattern(model.pattern, sides);
+  const int32_t n3_body = cut.pattern.num_vertices3d();
+
+  // Old 3D edge -> the new 3D vertex where the cut crosses it.
+  std::map<std::pair<int32_t, int32_t>, int32_t> crossing_id;
+  for (int32_t v = 0; v < n3_body; ++v)
+    if (cut.vertex3d_from[v] < 0) crossing_id[{cut.crossing_lo[v], cut.crossing_hi[v]}] = v;
+  auto new_id = [&](const SweepCrossing& c) {
+    const auto key = std::minmax(model.mesh.edge_v0[c.edge], model.mesh.edge_v1[c.edge]);
+    const auto it = crossing_id.find({key.first, key.second});
+    if (it == crossing_id.end()) throw std::logic_error("cut: a loop's crossing is not in the cut pattern");
+    return it->second;
+  };
+
+  // What stays must be one piece (each cap joins its loop).
+  {
+    UnionFind uf(static_cast<size_t>(n3_body));
+    for (const Patch& p : cut.pattern.patches)
+      for (const auto& t : p.triangles()) {
+        uf.join(p.vertex3d(t[0]), p.vertex3d(t[1]));
+        uf.join(p.vertex3d(t[1]), p.vertex3d(t[2]));
+      }
+    for (const SweepLoop& loop : loops)
+      for (const SweepCrossing& c : loop.crossings) uf.join(new_id(loop.crossings.front()), new_id(c));
+    std::vector<uint8_t> root(static_cast<size_t>(n3_body), 0);
+    int pieces = 0;
+    for (int32_t v = 0; v < n3_body; ++v)
+      if (!root[uf.find(v)]) {
+        root[uf.find(v)] = 1;
+        ++pieces;
+      }
+    if (pieces > 1)
+      throw InputError("what stays of the model after this cut would fall into " + std::to_string(pieces) +
+                       " separate pieces; cut so that one piece stays");
+  }
+
+  // The body's patches as arrays, their faces mapped onto the old model's (the solver's stress carries over).
+  std::map<int32_t, int32_t> old_face_start;  // old patch id -> its first face in the old SimMesh
+  for (int32_t pi = 0, f = 0; pi < static_cast<int32_t>(model.pattern.patches.size()); ++pi) {
+    old_face_start[model.pattern.patches[pi].id] = f;
+    f += model.pattern.patches[pi].num_triangles();
+  }
+  std::vector<BodyArrays> body(cut.pattern.patches.size());
+  std::map<std::pair<int32_t, int32_t>, std::pair<size_t, double>> open_edge;  // (3D a, 3D b) -> (patch index, length)
+  for (size_t pi = 0; pi < cut.pattern.patches.size(); ++pi) {
+    const Patch& p = cut.pattern.patches[pi];
+    BodyArrays& b = body[pi];
+    b.id = p.id;
+    b.name = p.name;
+    b.part = p.part;
+    b.uv = p.all_uv();
+    for (int32_t i = 0; i < p.num_vertices(); ++i) b.v3.push_back(p.vertex3d(i));
+    b.tris = p.triangles();
+    for (int32_t t : cut.patches[pi].triangle_from) b.tri_from.push_back(old_face_start.at(cut.patches[pi].old_id) + t);
+    for (const auto& [a, c] : cut.open_edges[pi]) open_edge[{b.v3[a], b.v3[c]}] = {pi, (b.uv[c] - b.uv[a]).norm()};
+  }
+  std::vector<Eigen::Vector3d> world = carried_positions(cut, model);
+
+  // The caps: each loop's cross-section unrolled, sized to the cut edges' pattern lengths, meshed.
+  const double pattern_edge = edge * [&] {
+    // The pattern's edges are longer than the cloth's by the stuffing's shrink: mesh the cap at the
+    // body's own pattern spacing along the cut.
+    double sum = 0.0;
+    size_t n = 0;
+    for (const auto& [key, e] : open_edge) {
+      sum += e.second;
+      ++n;
+    }
+    double len3 = 0.0;
+    for (const auto& [key, e] : open_edge) len3 += (world[key.second] - world[key.first]).norm();
+    return len3 > 0 ? std::clamp(sum / len3, 0.5, 2.0) : 1.0;
+  }();
+  std::vector<Patch> caps;
+  std::vector<Seam> cap_seams;
+  int32_t next_patch_id = cut.pattern.next_patch_id, next_seam_id = cut.pattern.next_seam_id;
+  int32_t next3 = n3_body;
+  rim_.clear();
+  for (const SweepLoop& loop : loops) {
+    const UnrolledLoop u = unroll_loop(loop);
+    const size_t n = u.outline.size();
+    std::vector<int32_t> ids(n);
+    for (size_t k = 0; k < n; ++k) ids[k] = new_id(loop.crossings[u.crossing[k]]);
+    // The body edge each cap edge is sewn to runs the other way (both patches counter-clockwise).
+    std::vector<double> lengths(n);
+    std::vector<size_t> edge_patch(n);
+    for (size_t k = 0; k < n; ++k) {
+      auto it = open_edge.find({ids[(k + 1) % n], ids[k]});
+      if (it == open_edge.end()) it = open_edge.find({ids[k], ids[(k + 1) % n]});
+      if (it == open_edge.end()) throw std::logic_error("cut: a cap edge has no cut edge to be sewn to");
+      edge_patch[k] = it->second.first;
+      lengths[k] = it->second.second;
+    }
+    const Polyline2 sized = with_edge_lengths(u.outline, lengths);
+    if (!is_simple_polygon(sized))
+      throw InputError("the cut's cross-section near " + place(view_.to_view(world[ids[0]]).head<2>()) +
+                       " folds over itself; cut with a smoother stroke");
+    PlanarMesh pm = mesh_polygon(sized, pattern_edge);
+    // The outline's points, kept by the mesher; the points it added on the outline's edges are split into
+    // the body's cut edges too, at the same fraction, so both sides of each seam keep the same points.
+    std::map<std::pair<double, double>, int32_t> index_of;
+    for (size_t i = 0; i < pm.vertices.size(); ++i) index_of[{pm.vertices[i].x(), pm.vertices[i].y()}] = static_cast<int32_t>(i);
+    std::vector<int32_t> corner(n);
+    for (size_t k = 0; k < n; ++k) {
+      const auto it = index_of.find({sized[k].x(), sized[k].y()});
+      if (it == index_of.end()) throw std::logic_error("cut: the mesher moved a cap outline point");
+      corner[k] = it->second;
+    }
+    // The cap's boundary loop, by its boundary edges (used by one triangle).
+    std::map<std::pair<int32_t, int32_t>, int> uses;
+    for (const auto& t : pm.triangles)
+      for (int c = 0; c < 3; ++c) ++uses[std::minmax(t[c], t[(c + 1) % 3])];
+    std::map<int32_t, int32_t> next_on_boundary;
+    for (const auto& t : pm.triangles)
+      for (int c = 0; c < 3; ++c)
+        if (uses[std::minmax(t[c], t[(c + 1) % 3])] == 1) next_on_boundary[t[c]] = t[(c + 1) % 3];
+    std::vector<int32_t> cap_v3(pm.vertices.size(), -1);
+    for (size_t k = 0; k < n; ++k) cap_v3[corner[k]] = ids[k];
+    // Walk each outline edge's boundary points, from corner k to corner k + 1.
+    std::vector<int32_t> boundary;         // cap vertices in order
+    std::vector<size_t> boundary_patch;    // the body patch the edge after it is sewn to
+    for (size_t k = 0; k < n; ++k) {
+      const int32_t from = corner[k], to = corner[(k + 1) % n];
+      std::vector<int32_t> between;
+      for (int32_t v = next_on_boundary.at(from); v != to; v = next_on_boundary.at(v)) {
+        between.push_back(v);
+        if (between.size() > pm.vertices.size()) throw std::logic_error("cut: the cap's boundary does not close");
+      }
+      boundary.push_back(from);
+      boundary_patch.push_back(edge_patch[k]);
+      if (!between.empty()) {
+        // Split the body's edge (ids[k + 1] -> ids[k]) at each point, nearest ids[k + 1] first.
+        BodyArrays& b = body[edge_patch[k]];
+        const int32_t A = ids[k], B = ids[(k + 1) % n];
+        int32_t a = -1, c = -1;
+        for (int32_t i = 0; i < static_cast<int32_t>(b.v3.size()); ++i) {
+          if (b.v3[i] == B) a = i;
+          if (b.v3[i] == A) c = i;
+        }
+        const double len = (sized[(k + 1) % n] - sized[k]).norm();
+        for (auto it = between.rbegin(); it != between.rend(); ++it) {
+          const double f = len > 0 ? (pm.vertices[*it] - sized[k]).norm() / len : 0.5;
+          const int32_t id3 = next3++;
+          cap_v3[*it] = id3;
+          world.push_back((1.0 - f) * world[A] + f * world[B]);
+          const int32_t x = static_cast<int32_t>(b.uv.size());
+          b.uv.push_back((1.0 - f) * b.uv[c] + f * b.uv[a]);
+          b.v3.push_back(id3);
+          // The triangle with the boundary edge a -> c (counter-clockwise) becomes (a, x, o) and (x, c, o).
+          bool split = false;
+          for (size_t t = 0; t < b.tris.size() && !split; ++t)
+            for (int e = 0; e < 3; ++e) {
+              auto& tri = b.tris[t];
+              if (tri[e] == a && tri[(e + 1) % 3] == c) {
+                const int32_t o = tri[(e + 2) % 3];
+                tri = {a, x, o};
+                b.tris.push_back({x, c, o});
+                b.tri_from.push_back(b.tri_from[t]);
+                split = true;
+                break;
+              }
+            }
+          if (!split) throw std::logic_error("cut: a cut edge is not on its patch's boundary");
+          a = x;  // the next point (nearer A) splits the rest of the edge
+        }
+        for (int32_t v : between) {
+          boundary.push_back(v);
+          boundary_patch.push_back(edge_patch[k]);
+        }
+      }
+    }
+    // Interior points: new 3D vertices on the swept surface, where the unrolled section puts them.
+    const std::vector<double> at = cumulative_lengths(stroke_);
+    Eigen::Vector2d c_sized(0, 0), c_unrolled(0, 0);
+    for (size_t k = 0; k < n; ++k) {
+      c_sized += sized[k];
+      c_unrolled += u.outline[k];
+    }
+    c_sized /= static_cast<double>(n);
+    c_unrolled /= static_cast<double>(n);
+    const double shrink = perimeter(u.outline) / perimeter(sized);
+    for (size_t i = 0; i < pm.vertices.size(); ++i) {
+      if (cap_v3[i] >= 0) continue;
+      cap_v3[i] = next3++;
+      const Eigen::Vector2d sd = c_unrolled + shrink * (pm.vertices[i] - c_sized);
+      const double s = std::clamp(sd.x(), 0.0, at.back());
+      size_t seg = 0;
+      while (seg + 2 < at.size() && at[seg + 1] < s) ++seg;
+      const double span = at[seg + 1] - at[seg];
+      const double f = span > 0 ? (s - at[seg]) / span : 0.0;
+      const Eigen::Vector2d xy = (1.0 - f) * stroke_[seg] + f * stroke_[seg + 1];
+      world.push_back(view_.to_world(xy.x(), xy.y(), sd.y()));
+    }
+    Patch cap = Patch::from_triangles(next_patch_id++, "cut-" + std::to_string(caps.size() + 1), pm.vertices, pm.triangles, cap_v3);
+    cap.part = body.empty() ? "body" : body.front().part;
+    // Seams: one per run of the cap's outline sewn to one body patch; a run all round is split in two.
+    const size_t m = boundary.size();
+    size_t start = 0;
+    for (size_t j = 0; j < m; ++j)
+      if (boundary_patch[j] != boundary_patch[(j + m - 1) % m]) {
+        start = j;
+        break;
+      }
+    std::vector<std::pair<size_t, size_t>> runs;  // [first, last] positions (mod m), last inclusive
+    for (size_t j = 0; j < m;) {
+      size_t r = j;
+      while (r + 1 < m && boundary_patch[(start + r + 1) % m] == boundary_patch[(start + j) % m]) ++r;
+      runs.push_back({start + j, start + r + 1});
+      j = r + 1;
+    }
+    if (runs.size() == 1) runs = {{start, start + m / 2}, {start + m / 2, start + m}};
+    for (const auto& [first, last] : runs) {
+      Seam seam;
+      seam.id = next_seam_id++;
+      seam.sides[0].patch = cap.id;
+      const BodyArrays& b = body[boundary_patch[first % m]];
+      seam.sides[1].patch = b.id;
+      for (size_t j = first; j <= last; ++j) {
+        const int32_t cv = boundary[j % m];
+        seam.sides[0].vertices.push_back(cv);
+        int32_t bv = -1;
+        for (int32_t i = 0; i < static_cast<int32_t>(b.v3.size()); ++i)
+          if (b.v3[i] == cap_v3[cv]) bv = i;
+        if (bv < 0) throw std::logic_error("cut: a cap point has no partner on its body patch");
+        seam.sides[1].vertices.push_back(bv);
+      }
+      cap_seams.push_back(std::move(seam));
+    }
+    for (int32_t id : ids) rim_.push_back(id);
+    caps.push_back(std::move(cap));
+  }
+
+  // The new pattern, the carried shape, and the old faces under the kept ones.
+  Pattern pattern;
+  pattern.next_patch_id = next_patch_id;
+  pattern.next_seam_id = next_seam_id;
+  std::vector<int32_t> origin;
+  for (const BodyArrays& b : body) {
+    Patch p = Patch::from_triangles(b.id, b.name, b.uv, b.tris, b.v3);
+    p.part = b.part;
+    pattern.patches.push_back(std::move(p));
+    origin.insert(origin.end(), b.tri_from.begin(), b.tri_from.end());
+  }
+  for (Patch& cap : caps) {
+    origin.insert(origin.end(), static_cast<size_t>(cap.num_triangles()), -1);
+    pattern.patches.push_back(std::move(cap));
+  }
+  pattern.seams = std::move(cut.pattern.seams);
+  for (Seam& s : cap_seams) pattern.seams.push_back(std::move(s));
+  model.pattern = std::move(pattern);
+  const Eigen::Vector3d o = model.origin;
+  model.mesh = SimMesh{};
+  model.mesh.x.resize(world.size());
+  model.mesh.y.resize(world.size());
+  model.mesh.z.resize(world.size());
+  model.mesh.pinned.assign(world.size(), 0);
+  model.origin = o;
+  for (size_t v = 0; v < world.size(); ++v) model.set_world(static_cast<int32_t>(v), world[v]);
+  model.compile();
+  model.mesh.face_origin = std::move(origin);
+  const std::string problem = model.validity_problem();
+  if (!problem.empty()) throw std::logic_error("cut: the cut model breaks an invariant: " + problem);
+}
+
+FitStatus CutOperation::fit(Model& model) {
+  // The paper's cut: the stuffed shape of the cut pattern, not fitted yet. The report says how far the
+  // cut's rim, stuffed, lies from the swept stroke (its view-plane distance to the stroke).
+  FitStatus st;
+  st.done = true;
+  st.converged = true;
+  const PolygonDistance curve(stroke_, false);
+  for (int32_t v : rim_) {
+    const double d = curve.distance(view_.to_view(model.world(v)).head<2>());
+    st.error_mean += d;
+    st.error_max = std::max(st.error_max, d);
+  }
+  if (!rim_.empty()) st.error_mean /= static_cast<double>(rim_.size());
+  st.note = "the cut is not fitted: its stuffed rim draws back from the stroke by the gap given";
+  return st;
+}
+
+void register_cut(OperationRegistry& registry) {
+  using On = Refusal::On;
+  registry.add("cut", "a stroke across the model: what lies right of it is removed, a flat patch closes the cut",
+               &CutOperation::from_input,
+               {
+                   {On::Model, R"({})", "stroke: missing"},
+                   {On::Model, R"({"stroke": [[-10, 0]]})", "fewer than two"},
+                   {On::Model, R"({"stroke": [[-10, 0], [10, 0], [10, 5], [0, -5]]})", "crosses itself"},
+                   {On::Model, R"({"stroke": [[0, 0], [10, 0]]})", "starts on the model"},
+                   {On::Model, R"({"stroke": [[-10, 0], [0, 0]]})", "ends on the model"},
+                   {On::Model, R"({"stroke": [[-10, 20], [10, 20]]})", "does not cross the model"},
+                   {On::Model, R"({"stroke": [[-10, 0], [10, 0]], "bogus": 1})", "bogus: unknown field"},
+                   {On::EmptyCanvas, R"({"stroke": [[-10, 0], [10, 0]]})", "canvas is empty"},
+               });
+}
+
+}  // namespace plushie::ops
