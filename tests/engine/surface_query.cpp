@@ -59,7 +59,8 @@ TEST_CASE("the surface query finds the front-most triangle under a point, with i
     CHECK((q.world.head<2>() - p).norm() < 1e-6);
     CHECK(q.depth >= 0.0);
     CHECK(q.depth <= 1.0 + 1e-9);
-    const auto& t = front.triangles()[q.patch_triangle];
+    const auto tris = front.triangles();
+    const auto& t = tris[q.patch_triangle];
     CHECK(q.face == q.patch_triangle);  // the front's triangles are the first faces
     const Eigen::Vector2d uv = q.weights[0] * front.uv(t[0]) + q.weights[1] * front.uv(t[1]) + q.weights[2] * front.uv(t[2]);
     CHECK((q.uv - uv).norm() < 1e-12);

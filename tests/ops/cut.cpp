@@ -9,7 +9,9 @@
 #include <set>
 
 #include "engine/core/error.hpp"
+#include "engine/io/design.hpp"
 #include "engine/op/runner.hpp"
+#include "ops/registry.hpp"
 #include "ops/create/create.hpp"
 #include "support/fixtures.hpp"
 #include "support/hand_drawn.hpp"
@@ -142,4 +144,20 @@ TEST_CASE("cut refuses strokes that would leave the model in pieces, and leaves 
   CHECK(std::to_string(m.mesh.num_vertices()) + "/" + std::to_string(m.pattern.patches.size()) == before);
   CHECK_THROWS_WITH_AS(ops::CutOperation({{0, 0}, {NAN, 1}}, View{}), doctest::Contains("not a finite number"), InputError);
   CHECK_THROWS_WITH_AS(ops::CutOperation({{1, 1}, {1, 1}}, View{}), doctest::Contains("fewer than two"), InputError);
+}
+
+TEST_CASE("the shipped cut examples replay into models that keep every output rule") {
+  const OperationRegistry reg = ops::default_registry();
+  for (const char* name : {"bear-sits", "fish-flat-belly"}) {
+    CAPTURE(name);
+    const Design d = load_design_file(test::source_path(std::string("examples/") + name + ".json"));
+    const Replay r = replay_design(d, reg, {});
+    check_outputs(r.model);
+    REQUIRE(r.reports.size() == 2);
+    CHECK(r.reports[1].name == "cut");
+    CHECK(r.model.pattern.patches.size() >= 3);
+    int caps = 0;
+    for (const Patch& p : r.model.pattern.patches) caps += p.name.rfind("cut-", 0) == 0;
+    CHECK(caps >= 1);
+  }
 }
