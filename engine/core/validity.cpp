@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/core/model.hpp"
+#include "engine/core/union_find.hpp"
 
 namespace plushie {
 
@@ -22,14 +23,9 @@ std::string patch_name(const Patch& p) { return "patch " + std::to_string(p.id) 
 std::pair<int32_t, int32_t> edge_key(int32_t a, int32_t b) { return a < b ? std::pair{a, b} : std::pair{b, a}; }
 
 // Union-find over the pattern's vertices (all patches, one index space), joined where seams sew them.
-struct Classes {
-  std::vector<int32_t> parent;
-  explicit Classes(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int32_t root(int32_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  }
-  void join(int32_t a, int32_t b) { parent[root(a)] = root(b); }
+struct Classes : UnionFind {
+  using UnionFind::UnionFind;
+  int32_t root(int32_t i) { return find(i); }
 };
 
 // Whether face f runs from a to b (b follows a in its counter-clockwise order).

@@ -1,5 +1,6 @@
 #include "engine/surgery/cut_pattern.hpp"
 
+#include "engine/core/union_find.hpp"
 #include "engine/geom/polyline.hpp"
 
 #include <algorithm>
@@ -14,16 +15,6 @@
 namespace plushie {
 
 namespace {
-
-struct UnionFind {
-  std::vector<int32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int32_t find(int32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(int32_t a, int32_t b) { parent[find(a)] = find(b); }
-};
 
 // One old patch cut: its kept vertices and triangles before they are split into connected pieces.
 struct CutPiece {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/core/error.hpp"
+#include "engine/core/union_find.hpp"
 #include "engine/geom/mesher.hpp"
 #include "engine/op/params.hpp"
 #include "engine/query/surface_query.hpp"
@@ -31,16 +32,6 @@ std::string place(const Eigen::Vector2d& p) {
   s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
 }
-
-struct UnionFind {
-  std::vector<int32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int32_t find(int32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(int32_t a, int32_t b) { parent[find(a)] = find(b); }
-};
 
 // A body patch as flat arrays while the caps' extra outline points are split into its cut edges.
 struct BodyArrays {
