@@ -29,6 +29,13 @@
 // time, fit steps, the steps that meshed the patch afresh (the refinement from the coarse level is one),
 // solver iterations, the fit's gaps to its target and to the stroke as drawn.
 // --coarse-vertices sets CreateParams::coarse_vertices (0: no coarse first level).
+//
+//   plushie_bench --cut [--vertices 2000,20000] [--repeats 3]
+//
+// A cut's latency: the hand-drawn circle of tests/support/hand_drawn.hpp created at about that many
+// vertices, then cut flat 3 cm below its centre by a straight stroke: the cut's construct (the loops,
+// the pattern cut, the caps meshed and sewn) and the whole op to its stuffed shape, medians of the
+// repeats, with its solver iterations and the rim's gaps to the stroke.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -54,6 +61,7 @@
 #include "engine/sim/paper_cycle.hpp"
 #include "engine/surgery/two_sided.hpp"
 #include "ops/create/create.hpp"
+#include "ops/cut/cut.hpp"
 #include "tests/support/hand_drawn.hpp"
 
 using namespace plushie;
@@ -197,6 +205,42 @@ int create_table(const char* path, const std::vector<double>& edges, const ops::
   return 0;
 }
 
+int cut_table(const std::vector<double>& vertices, int repeats) {
+  std::printf("%-10s %8s %8s %13s %10s %8s %9s %9s\n", "scene", "before", "after", "construct ms", "total ms", "cycles",
+              "mean cm", "max cm");
+  const auto shapes = test::hand_drawn_shapes();
+  const Polyline2 stroke = test::hand_drawn(shapes.front());  // the circle
+  const Polyline2 cut_stroke{{-12.0, -3.0}, {12.0, -3.0}};
+  for (double n : vertices) {
+    Model created;
+    created.edge_length = test::edge_length_for(stroke, n);
+    ops::CreateOperation create(stroke, View{});
+    run_operation(created, create, {});
+    std::vector<double> construct_ms, total_ms;
+    OpReport rep;
+    Model after;
+    for (int r = 0; r < repeats; ++r) {
+      Model copy = created;
+      ops::CutOperation timed(cut_stroke, View{});
+      const auto t0 = Clock::now();
+      timed.construct(copy);
+      construct_ms.push_back(ms_since(t0));
+      after = created;
+      ops::CutOperation cut(cut_stroke, View{});
+      const auto t1 = Clock::now();
+      rep = run_operation(after, cut, {});
+      total_ms.push_back(ms_since(t1));
+    }
+    std::sort(construct_ms.begin(), construct_ms.end());
+    std::sort(total_ms.begin(), total_ms.end());
+    std::printf("%-10s %8d %8d %13.1f %10.1f %8lld %9.3f %9.3f\n", "circle", created.mesh.num_vertices(),
+                after.mesh.num_vertices(), construct_ms[construct_ms.size() / 2], total_ms[total_ms.size() / 2],
+                static_cast<long long>(rep.cycles), rep.error_mean, rep.error_max);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
   for (int i = 1; i + 1 < argc; ++i) {
@@ -225,6 +269,18 @@ int main(int argc, char** argv) {
     }
   }
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--cut")) {
+      std::vector<double> vertices = {2000, 20000};
+      int repeats = 3;
+      for (int j = i + 1; j + 1 < argc; ++j) {
+        if (!std::strcmp(argv[j], "--vertices")) {
+          vertices.clear();
+          for (char* tok = std::strtok(argv[j + 1], ","); tok; tok = std::strtok(nullptr, ",")) vertices.push_back(std::atof(tok));
+        }
+        if (!std::strcmp(argv[j], "--repeats")) repeats = std::max(1, std::atoi(argv[j + 1]));
+      }
+      return cut_table(vertices, repeats);
+    }
     if (!std::strcmp(argv[i], "--iteration")) {
       double edge = 0.088;
       int repeats = 5;
@@ -258,7 +314,8 @@ int main(int argc, char** argv) {
                    "       plushie_bench --create DESIGN.json|hand-drawn [--edge-lengths 0.27,0.15,0.084 | --vertices 2000,30000,250000]\n"
                    "                     [--coarse-vertices N] [--log]\n"
                    "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
-                   "       plushie_bench --iteration [--edge-length E] [--repeats N]\n");
+                   "       plushie_bench --iteration [--edge-length E] [--repeats N]\n"
+                   "       plushie_bench --cut [--vertices 2000,20000] [--repeats N]\n");
       return 2;
     }
   }

@@ -302,6 +302,7 @@ void OutlineFitter::follow_partners(Model& model, const std::vector<Eigen::Vecto
       const SeamSide& mine = seam.sides[s];
       const SeamSide& theirs = seam.sides[1 - s];
       if (mine.patch != run_.patch || theirs.patch == run_.mirror_patch || theirs.patch == run_.patch) continue;
+      if (std::find(run_.still_partners.begin(), run_.still_partners.end(), theirs.patch) != run_.still_partners.end()) continue;
       if (!partner_uv.count(theirs.patch)) partner_uv[theirs.patch] = pattern.patch(theirs.patch).all_uv();
       const std::vector<Eigen::Vector2d>& their_uv = partner_uv[theirs.patch];
       std::vector<Eigen::Vector2d> their_normal;

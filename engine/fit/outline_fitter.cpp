@@ -99,6 +99,7 @@ FitStatus OutlineFitter::measure(const Model& model) {
     }
   }
   st.error_mean /= static_cast<double>(n);
+  if (!params_.two_way) return st;
   // Each way: a rim that lies on the target everywhere may still leave the tip of a narrow notch
   // unreached.
   const PolygonDistance compared_distance(compared_, run_.closed);

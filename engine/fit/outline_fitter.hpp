@@ -46,6 +46,11 @@ struct FitParams {
   // before the gaps are measured, and the move's uniform part taken out as a growth of the whole patch.
   bool align_rigidly = false;
   bool uniform_growth = false;
+  // The target is reached both ways: the error also counts each target point's distance to the run, and a
+  // target point the run has not reached asks the nearest run vertex to grow (a silhouette's tips). Off:
+  // only the run's distance to the target counts, for a target that goes on beyond the run (a cut's
+  // stroke, which runs past the model, seen edge-on as the cut's rim).
+  bool two_way = true;
 };
 
 // What the fitter moves: a run of outline vertices of one patch, in the boundary's order (the patch's
@@ -62,6 +67,9 @@ struct FitRun {
   bool closed = true;
   std::vector<int32_t> held;
   int32_t mirror_patch = -1;
+  // Patches whose vertices do not follow as seam partners: their operation keeps them sewable itself (a
+  // cut's cap, re-sized to the body's cut edges after each step).
+  std::vector<int32_t> still_partners;
   // Run vertices within this distance (pattern cm) of a triangle that a move folds are held back with it;
   // 0: 2.3 x the run's mean edge.
   double fold_reach = 0.0;

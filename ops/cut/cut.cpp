@@ -1,6 +1,7 @@
 // The cut operation (docs/ops/cut.md): the body cut along the swept stroke by the surgery layer, each
 // loop closed by its unrolled cross-section, meshed and sewn to the cut edges, the stuffed shape carried
-// over. Refusals leave the model as it was (the runner works on a copy).
+// over; then fitted, the body's cut edges moved until the stuffed rim lies on the stroke, the caps
+// re-sized to them. Refusals leave the model as it was (the runner works on a copy).
 #include "ops/cut/cut.hpp"
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/union_find.hpp"
+#include "engine/fit/outline_fitter.hpp"
 #include "engine/geom/mesher.hpp"
 #include "engine/op/params.hpp"
 #include "engine/query/surface_query.hpp"
@@ -341,22 +343,133 @@ void CutOperation::construct(Model& model) {
   model.mesh.face_origin = std::move(origin);
   const std::string problem = model.validity_problem();
   if (!problem.empty()) throw std::logic_error("cut: the cut model breaks an invariant: " + problem);
+  prepare_fit(model, next_patch_id - static_cast<int32_t>(loops.size()));
+}
+
+void CutOperation::prepare_fit(Model& model, int32_t first_cap_id) {
+  // The cut's vertices: the caps' outlines (every crossing, and the points split into the body).
+  Eigen::AlignedBox3d box;
+  for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) box.extend(model.world(v));
+  size_ = box.diagonal().norm();
+  std::vector<uint8_t> on_cut(static_cast<size_t>(model.mesh.num_vertices()), 0);
+  cap_ids_.clear();
+  for (const Patch& p : model.pattern.patches)
+    if (p.id >= first_cap_id) {
+      cap_ids_.push_back(p.id);
+      const auto loops = p.boundary_loops();  // held: a range-for over .front() of a temporary dangles
+      for (int32_t v : loops.front()) on_cut[p.vertex3d(v)] = 1;
+    }
+  // Each body patch's stretches of cut edges (both ends on the cut), in its boundary's order: the
+  // fitter's runs. A stretch all round a loop (a hole) is a closed run.
+  fit::FitParams params;
+  params.two_way = false;     // the stroke runs on past the model
+  params.remesh_below = 0.0;  // no remeshing: a step that cannot be applied ends the fit
+  fitters_.clear();
+  cut_edge_.clear();
+  for (const Patch& p : model.pattern.patches) {
+    if (p.id >= first_cap_id) continue;
+    for (const auto& loop : p.boundary_loops()) {
+      const size_t n = loop.size();
+      auto cut_edge = [&](size_t k) { return on_cut[p.vertex3d(loop[k % n])] && on_cut[p.vertex3d(loop[(k + 1) % n])]; };
+      std::vector<uint8_t> is_cut(n);
+      for (size_t k = 0; k < n; ++k) {
+        is_cut[k] = cut_edge(k);
+        if (is_cut[k]) cut_edge_[{p.vertex3d(loop[k]), p.vertex3d(loop[(k + 1) % n])}] = {p.id, loop[k], loop[(k + 1) % n]};
+      }
+      auto add_run = [&](std::vector<int32_t> vertices, bool closed) {
+        fit::FitRun run;
+        run.patch = p.id;
+        run.vertices = std::move(vertices);
+        run.closed = closed;
+        run.still_partners = cap_ids_;
+        fitters_.emplace_back(stroke_, false, view_, params, size_);
+        fitters_.back().set_run(model, std::move(run));
+      };
+      if (std::all_of(is_cut.begin(), is_cut.end(), [](uint8_t c) { return c != 0; })) {
+        add_run(loop, true);
+        continue;
+      }
+      for (size_t k = 0; k < n; ++k) {
+        if (!is_cut[k] || is_cut[(k + n - 1) % n]) continue;  // a stretch starts at edge k
+        std::vector<int32_t> run{loop[k]};
+        for (size_t j = k; is_cut[j % n]; ++j) run.push_back(loop[(j + 1) % n]);
+        if (run.size() >= 3) add_run(std::move(run), false);
+      }
+    }
+  }
+  fitted_.assign(fitters_.size(), 0);
+  cap_relaxers_.clear();
+}
+
+std::pair<double, double> CutOperation::rim_gaps(const Model& model) const {
+  const PolygonDistance curve(stroke_, false);
+  double mean = 0.0, largest = 0.0;
+  for (int32_t v : rim_) {
+    const double d = curve.distance(view_.to_view(model.world(v)).head<2>());
+    mean += d;
+    largest = std::max(largest, d);
+  }
+  return {rim_.empty() ? 0.0 : mean / static_cast<double>(rim_.size()), largest};
+}
+
+void CutOperation::resize_caps(Model& model) {
+  for (int32_t id : cap_ids_) {
+    Patch& cap = model.pattern.patch(id);
+    const std::vector<int32_t> loop = cap.boundary_loops().front();
+    const size_t n = loop.size();
+    Polyline2 outline(n);
+    std::vector<double> lengths(n);
+    for (size_t k = 0; k < n; ++k) {
+      outline[k] = cap.uv(loop[k]);
+      const int32_t a = cap.vertex3d(loop[k]), b = cap.vertex3d(loop[(k + 1) % n]);
+      auto it = cut_edge_.find({b, a});
+      if (it == cut_edge_.end()) it = cut_edge_.find({a, b});
+      if (it == cut_edge_.end()) throw std::logic_error("cut: a cap edge has no cut edge");
+      const Patch& body = model.pattern.patch(it->second[0]);
+      lengths[k] = (body.uv(it->second[2]) - body.uv(it->second[1])).norm();
+    }
+    const Polyline2 sized = with_edge_lengths(outline, lengths);
+    const std::vector<Eigen::Vector2d> before = cap.all_uv();
+    std::vector<Eigen::Vector2d> after = before;
+    for (size_t k = 0; k < n; ++k) after[loop[k]] = sized[k];
+    auto it = cap_relaxers_.find(id);
+    if (it == cap_relaxers_.end())
+      it = cap_relaxers_.emplace(id, LaplacianRelaxer(cap.num_vertices(), cap.triangles(), cap.boundary_flags())).first;
+    it->second.relax(before, after);
+    cap.set_all_uv(after);
+  }
+  model.update_rest_lengths();
 }
 
 FitStatus CutOperation::fit(Model& model) {
-  // The paper's cut: the stuffed shape of the cut pattern, not fitted yet. The report says how far the
-  // cut's rim, stuffed, lies from the swept stroke (its view-plane distance to the stroke).
+  // Each stretch's fitter steps until its own fit ends, the caps re-sized after; the op is done when all
+  // have ended. The report gives the rim's plain distances to the stroke (not the fitter's low-passed
+  // ones); converged when every fitter is, or when the rim lies within 2% of the size of the stroke on
+  // average and 5% everywhere.
   FitStatus st;
-  st.done = true;
-  st.converged = true;
-  const PolygonDistance curve(stroke_, false);
-  for (int32_t v : rim_) {
-    const double d = curve.distance(view_.to_view(model.world(v)).head<2>());
-    st.error_mean += d;
-    st.error_max = std::max(st.error_max, d);
+  bool all_done = true, all_converged = true, moved = false;
+  std::string note;
+  for (size_t i = 0; i < fitters_.size(); ++i) {
+    if (fitted_[i]) continue;
+    const FitStatus step = fitters_[i].step(model);
+    if (step.done) {
+      fitted_[i] = 1;
+      all_converged = all_converged && step.converged;
+      if (!step.converged && note.empty()) note = step.note;
+    } else {
+      all_done = false;
+      moved = true;
+    }
   }
-  if (!rim_.empty()) st.error_mean /= static_cast<double>(rim_.size());
-  st.note = "the cut is not fitted: its stuffed rim draws back from the stroke by the gap given";
+  if (moved) resize_caps(model);
+  const auto [mean, largest] = rim_gaps(model);
+  st.error_mean = mean;
+  st.error_max = largest;
+  st.done = all_done;
+  if (st.done) {
+    st.converged = all_converged || (mean < 0.02 * size_ && largest < 0.05 * size_);
+    if (!st.converged) st.note = "the cut's rim stays up to " + std::to_string(largest) + " cm from the stroke (" + note + ")";
+  }
   return st;
 }
 

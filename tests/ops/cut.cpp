@@ -1,5 +1,6 @@
 // The cut operation on hand-drawn strokes: a flat bottom (through the rim seam), a lobe taken off, a cut
-// in a side view through one patch only; and what it refuses.
+// in a side view through one patch only, each fitted so that its stuffed rim lies on the swept stroke;
+// and what it refuses.
 #include "ops/cut/cut.hpp"
 
 #include <doctest/doctest.h>
@@ -91,14 +92,16 @@ TEST_CASE("a cut across a hand-drawn body makes a flat bottom sewn to both sides
     CHECK(cap_seams >= 2);
     CHECK(partners == std::set<int32_t>{0, 1});
     // The bottom is gone (the stuffed cap bulges below the stroke, as a flat patch sewn in does), and the
-    // cut's rim, stuffed, draws back from the swept stroke (measured: mean 1.5% and 2.4% of the size at
-    // the two resolutions; a fit of the cut would bring it in).
+    // fitted cut's stuffed rim lies on the swept stroke: within 2% of the size on average, 5% everywhere
+    // (unfitted it drew back by 1.5% and 2.4% on average at the two resolutions).
     double ymin = INFINITY;
     for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) ymin = std::min(ymin, m.world(v).y());
     CHECK(ymin > ymin_before + 2.0);
+    CHECK(report.converged);
+    CHECK(report.iterations >= 2);
     CHECK(report.error_mean > 0.0);
-    CHECK(report.error_mean < 0.04 * size);
-    CHECK(report.error_max < 0.08 * size);
+    CHECK(report.error_mean < 0.02 * size);
+    CHECK(report.error_max < 0.05 * size);
   }
 }
 
@@ -112,8 +115,11 @@ TEST_CASE("a cut across a peanut's neck takes a lobe off; a cut in a side view g
     };
     const double before = xmax(m);
     ops::CutOperation cut(hand_line({1.5, -10}, {1.5, 10}, 3), View{});  // upwards: x > 1.5 is removed
-    run_operation(m, cut, {});
+    const OpReport report = run_operation(m, cut, {});
     check_outputs(m);
+    CHECK(report.converged);
+    CHECK(report.error_mean < 0.02 * size_of(m));
+    CHECK(report.error_max < 0.05 * size_of(m));
     CHECK(xmax(m) < before - 4.0);  // the right lobe is gone (its cap bulges out a little past x = 1.5)
     CHECK(m.pattern.patches.size() == 3);
   }
@@ -127,6 +133,9 @@ TEST_CASE("a cut across a peanut's neck takes a lobe off; a cut in a side view g
     const OpReport report = run_operation(m, cut, {});
     CAPTURE(report.note);
     check_outputs(m);
+    CHECK(report.converged);
+    CHECK(report.error_mean < 0.02 * size_of(m));
+    CHECK(report.error_max < 0.05 * size_of(m));
     REQUIRE(m.pattern.patches.size() == 3);
     // The loop lies on one patch: it is now a patch with a hole, the cap sewn into it by two seams.
     int holes = 0;
@@ -155,6 +164,9 @@ TEST_CASE("the shipped cut examples replay into models that keep every output ru
     check_outputs(r.model);
     REQUIRE(r.reports.size() == 2);
     CHECK(r.reports[1].name == "cut");
+    CHECK(r.reports[1].converged);
+    CHECK(r.reports[1].error_mean < 0.02 * size_of(r.model));
+    CHECK(r.reports[1].error_max < 0.05 * size_of(r.model));
     CHECK(r.model.pattern.patches.size() >= 3);
     int caps = 0;
     for (const Patch& p : r.model.pattern.patches) caps += p.name.rfind("cut-", 0) == 0;
