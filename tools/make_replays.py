@@ -28,10 +28,12 @@ def main():
         {"wait": "idle"},
         {"stroke": ear_l},  # a part: shown as not available until that operation lands
         {"stroke": ear_r},
-        {"stroke": cut},    # a cut: likewise
+        {"stroke": cut},    # a cut: runs; undone, redone and undone again, so the body alone stays
+        {"wait": "idle"},
         {"key": "Z", "ctrl": True},
         {"key": "Z", "ctrl": True, "shift": True},
         {"wait": "idle"},
+        {"key": "Z", "ctrl": True},
         {"key": "C"},
         {"frames": 2},
     ]
@@ -61,6 +63,21 @@ def main():
         {"screenshot": "designer-open.png"},
     ]
     write("bear-tour.json", tour)
+    # The cut's screenshot (docs/ops/cut.md, run from docs/images/): the bear's bottom cut flat, turned to
+    # show the sewn-in sole, with its three pieces.
+    bottom = [px(-14, -6.2), px(-4, -6.35), px(5, -6.3), px(14, -6.2)]
+    write("bear-cut.json", [
+        {"stroke": body},
+        {"wait": "idle"},
+        {"stroke": bottom},
+        {"frames": 6},
+        {"screenshot": "designer-cut-inflating.png"},
+        {"wait": "idle"},
+        {"drag": [[560, 330], [600, 300], [640, 270]], "button": "right"},
+        {"key": "C"},
+        {"frames": 2},
+        {"screenshot": "designer-cut.png"},
+    ])
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))
 
 

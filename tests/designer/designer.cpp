@@ -384,7 +384,8 @@ TEST_CASE("the shipped replay, played without a window, gives the design that pl
   Controller ctl(doc, session, cam, registry);
   play_headless(script, ctl, session);
   session.wait_idle();
-  REQUIRE(doc.state().design.ops.size() == 1);  // the body; ears and cut wait for their operations
+  REQUIRE(doc.state().design.ops.size() == 1);  // the body: the cut undone, redone, undone; ears wait for their op
+  CHECK(doc.can_redo());
   CHECK(ctl.connectors);
   const Replay again = replay_design(parse_design(design_text(doc.state().design)), registry, {});
   CHECK(again.model.mesh.x == doc.model().mesh.x);
