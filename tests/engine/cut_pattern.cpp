@@ -159,3 +159,63 @@ TEST_CASE("a straight cut's loop unrolls to the cross-section's true shape, and 
   open.closed = false;
   CHECK_THROWS_AS(unroll_loop(open), std::invalid_argument);
 }
+
+TEST_CASE("cut_pattern on a hand-built flat square pillow: crossings exactly where the sides say, areas exact") {
+  // A 4 x 4 cm square pillow, flat; the sides u - 0.5 on the front (its (u, v) is the view's (x, y)) and
+  // -u - 0.5 on the mirrored back, the same on the shared rim: kept where x > 0.5.
+  Model m = flat_pillow({{-2, -2}, {2, -2}, {2, 2}, {-2, 2}}, 0.7);
+  std::vector<double> sides(m.pattern.num_vertices3d());
+  const Patch& old_front = m.pattern.patches[0];
+  const Patch& old_back = m.pattern.patches[1];
+  for (int32_t i = 0; i < old_front.num_vertices(); ++i) sides[old_front.vertex3d(i)] = old_front.uv(i).x() - 0.5;
+  for (int32_t i = 0; i < old_back.num_vertices(); ++i) sides[old_back.vertex3d(i)] = -old_back.uv(i).x() - 0.5;
+  for (double& x : sides)
+    if (std::abs(x) < 1e-6) x = 1e-6;
+  const PatternCut cut = cut_pattern(m.pattern, sides);
+  REQUIRE(cut.pattern.patches.size() == 2);
+  // The kept area, worked out apart: each old triangle clipped to x > 0.5 (Sutherland-Hodgman).
+  auto kept_area = [](const Patch& p, double sign) {
+    double area = 0.0;
+    for (const auto& t : p.triangles()) {
+      Polyline2 in{p.uv(t[0]), p.uv(t[1]), p.uv(t[2])}, out;
+      auto side = [&](const Eigen::Vector2d& q) { return sign * q.x() - 0.5; };
+      for (size_t k = 0; k < 3; ++k) {
+        const Eigen::Vector2d a = in[k], b = in[(k + 1) % 3];
+        if (side(a) > 0) out.push_back(a);
+        if ((side(a) > 0) != (side(b) > 0)) out.push_back(a + side(a) / (side(a) - side(b)) * (b - a));
+      }
+      if (out.size() >= 3) area += signed_area(out);
+    }
+    return area;
+  };
+  const Patch& front = cut.pattern.patches[0];
+  const Patch& back = cut.pattern.patches[1];
+  CHECK(front.area() == doctest::Approx(kept_area(old_front, 1.0)).epsilon(1e-12));
+  CHECK(back.area() == doctest::Approx(kept_area(old_back, -1.0)).epsilon(1e-12));
+  for (const auto& t : front.triangles()) CHECK(triangle_area(front.uv(t[0]), front.uv(t[1]), front.uv(t[2])) > 0.0);
+  int crossings = 0;
+  for (int32_t v = 0; v < front.num_vertices(); ++v) {
+    if (cut.patches[0].vertex_from[v] >= 0) {
+      CHECK(front.uv(v).x() > 0.5);
+      continue;
+    }
+    ++crossings;
+    CHECK(std::abs(front.uv(v).x() - 0.5) < 1e-12);
+  }
+  for (int32_t v = 0; v < back.num_vertices(); ++v)
+    if (cut.patches[1].vertex_from[v] < 0) CHECK(std::abs(back.uv(v).x() + 0.5) < 1e-12);
+  CHECK(crossings >= 6);
+  // The open edges run along x = 0.5 on each side, from one side of the square to the other.
+  for (size_t pi = 0; pi < 2; ++pi) {
+    const Patch& p = cut.pattern.patches[pi];
+    double length = 0.0, lo = INFINITY, hi = -INFINITY;
+    for (const auto& [a, b] : cut.open_edges[pi]) {
+      length += (p.uv(b) - p.uv(a)).norm();
+      lo = std::min({lo, p.uv(a).y(), p.uv(b).y()});
+      hi = std::max({hi, p.uv(a).y(), p.uv(b).y()});
+    }
+    CHECK(length == doctest::Approx(hi - lo).epsilon(1e-12));
+    CHECK(hi - lo > 3.5);
+  }
+  check_seams_paired(cut.pattern);
+}
