@@ -178,7 +178,15 @@ void CutOperation::construct(Model& model) {
     if (!is_simple_polygon(sized))
       throw InputError("the cut's cross-section near " + place(view_.to_view(world[ids[0]]).head<2>()) +
                        " folds over itself; cut with a smoother stroke");
-    PlanarMesh pm = mesh_polygon(sized, pattern_edge);
+    PlanarMesh pm;
+    try {
+      const size_t budget = static_cast<size_t>(std::min<double>(
+          params::kMaxVertices, 8.0 * std::abs(signed_area(sized)) / (std::sqrt(3.0) * pattern_edge * pattern_edge) + 4.0 * n + 1000));
+      pm = mesh_polygon(sized, pattern_edge, budget);
+    } catch (const std::exception& e) {
+      throw InputError("the cut's cross-section near " + place(view_.to_view(world[ids[0]]).head<2>()) +
+                       " could not be meshed (" + e.what() + "); cut with a smoother stroke");
+    }
     // The outline's points, kept by the mesher; the points it added on the outline's edges are split into
     // the body's cut edges too, at the same fraction, so both sides of each seam keep the same points.
     std::map<std::pair<double, double>, int32_t> index_of;
