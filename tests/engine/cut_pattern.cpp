@@ -6,7 +6,6 @@
 #include <cmath>
 
 #include "engine/query/sweep_cut.hpp"
-#include "engine/sim/admm_solver.hpp"
 #include "engine/surgery/cross_section.hpp"
 #include "engine/surgery/cut_pattern.hpp"
 #include "support/fixtures.hpp"
@@ -16,10 +15,8 @@ using namespace plushie;
 namespace {
 
 Model stuffed_pillow(double radius, double edge) {
-  Model m = test::pillow(radius, edge);
-  AdmmSolver s;
-  s.reset(m.mesh);
-  REQUIRE(s.run(m.mesh, 100000).converged);
+  Model m = test::stuffed_pillow(radius, edge);
+  REQUIRE(m.mesh.num_vertices() > 0);
   return m;
 }
 

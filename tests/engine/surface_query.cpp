@@ -51,7 +51,7 @@ TEST_CASE("the surface query finds the front-most triangle under a point, with i
   CHECK(h.weights.maxCoeff() == doctest::Approx(1.0));
   // Any point inside: the hit lies on the surface right under it, and its (u, v) maps back onto it
   // through the same triangle of the pattern.
-  for (const Eigen::Vector2d p : {Eigen::Vector2d(0.3, -0.7), Eigen::Vector2d(-1.1, 1.4), Eigen::Vector2d(1.9, 0.0)}) {
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0.3, -0.7), Eigen::Vector2d(-1.1, 1.4), Eigen::Vector2d(1.9, 0.0)}) {
     CAPTURE(p.transpose());
     const SurfaceHit q = seen.at(p);
     REQUIRE(q.hit);

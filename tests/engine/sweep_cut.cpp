@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "engine/query/sweep_cut.hpp"
-#include "engine/sim/admm_solver.hpp"
 #include "support/fixtures.hpp"
 
 using namespace plushie;
@@ -13,10 +12,8 @@ using namespace plushie;
 namespace {
 
 Model stuffed_pillow(double radius, double edge) {
-  Model m = test::pillow(radius, edge);
-  AdmmSolver s;
-  s.reset(m.mesh);
-  REQUIRE(s.run(m.mesh, 100000).converged);
+  Model m = test::stuffed_pillow(radius, edge);
+  REQUIRE(m.mesh.num_vertices() > 0);
   return m;
 }
 

@@ -13,6 +13,7 @@
 
 #include "engine/core/model.hpp"
 #include "engine/geom/polyline.hpp"
+#include "engine/sim/admm_solver.hpp"
 #include "engine/surgery/two_sided.hpp"
 
 namespace plushie::test {
@@ -28,6 +29,15 @@ inline Polyline2 circle(double r, int n, Eigen::Vector2d c = {0, 0}) {
 
 // A flat two-disc pillow of cut radius `radius` (the engine's two-sided pattern, no operation).
 inline Model pillow(double radius, double edge_length) { return flat_pillow(circle(radius, 64), edge_length); }
+
+// The same pillow stuffed by ADMM from flat (no operation); empty positions if it did not converge.
+inline Model stuffed_pillow(double radius, double edge_length) {
+  Model m = pillow(radius, edge_length);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  if (!s.run(m.mesh, 100000).converged) m.mesh.x.clear();
+  return m;
+}
 
 // Largest distance from the axis, full height and enclosed volume of a pillow made in the xy-plane, and
 // how far its seam is from a circle: (largest - smallest distance of a seam vertex from the axis) / mean.
