@@ -32,6 +32,15 @@ target_compile_definitions(plushie_tests PRIVATE PLUSHIE_SOURCE_DIR="${PROJECT_S
 target_include_directories(plushie_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Labels are the doctest test suites (the ThreadSanitizer run takes the "concurrent" ones); a test that
 # this build or processor cannot run prints "[skipped]" and ctest shows it as skipped (tests/main.cpp).
+# ctest's names are the doctest names, and a ';' in one splits it as a CMake list: the halves match no test
+# and "pass" having run nothing. Refuse such a name at configure time.
+file(GLOB_RECURSE plushie_test_sources "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(source IN LISTS plushie_test_sources)
+  file(STRINGS "${source}" split_names REGEX "TEST_CASE\\(\"[^\"]*[;]")
+  if(split_names)
+    message(FATAL_ERROR "${source}: a test name holds a ';', which ctest would split into tests that run nothing")
+  endif()
+endforeach()
 doctest_discover_tests(plushie_tests ADD_LABELS 1 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[skipped\\]")
 # The wide face-pass units export nothing but their entry points (tests/wide_units_symbols.cmake).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_NM)

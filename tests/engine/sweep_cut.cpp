@@ -66,7 +66,7 @@ TEST_CASE("a straight stroke across a pillow cuts it in one closed loop through 
   }
 }
 
-TEST_CASE("a stroke that dips into the model twice cuts it in two loops; one that misses it, in none") {
+TEST_CASE("a stroke that dips into the model twice cuts it in two loops, one that misses it, in none") {
   const Model m = stuffed_pillow(4.0, 0.4);
   // Left to right, dipping down into the pillow's top twice (the kept side is above the stroke).
   const Polyline2 w{{-8.0, 6.0}, {-1.5, 1.2}, {0.0, 8.0}, {1.5, 1.2}, {8.0, 6.0}};

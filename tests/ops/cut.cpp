@@ -105,7 +105,7 @@ TEST_CASE("a cut across a hand-drawn body makes a flat bottom sewn to both sides
   }
 }
 
-TEST_CASE("a cut across a peanut's neck takes a lobe off; a cut in a side view goes through one patch") {
+TEST_CASE("a cut across a peanut's neck takes a lobe off, a cut in a side view goes through one patch") {
   {
     Model m = created("peanut");
     auto xmax = [](const Model& model) {

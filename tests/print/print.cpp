@@ -254,7 +254,7 @@ TEST_CASE("a larger allowance moves the cut line out by exactly that much") {
   for (const auto& piece : flat.pieces) CHECK(piece.cut.front().size() == piece.sewing.front().size());
 }
 
-TEST_CASE("small pieces share a page; a piece larger than the page is tiled with overlapping windows") {
+TEST_CASE("small pieces share a page, a piece larger than the page is tiled with overlapping windows") {
   // A pillow of 3.5 cm discs: two small pieces, one page.
   Model small = test::pillow(3.5, 0.5);
   const PrintJob job = make_print_job(small, {}, "pillow");
@@ -280,7 +280,7 @@ TEST_CASE("a pattern too large to print is refused with a clear error") {
   CHECK_THROWS_WITH_AS(make_print_job(huge, {}, "huge"), doctest::Contains(" cm); draw the toy smaller"), InputError);
 }
 
-TEST_CASE("a dart is drawn as its two legs and a tip, with matching notches; holes get their allowance inward") {
+TEST_CASE("a dart is drawn as its two legs and a tip, with matching notches, holes get their allowance inward") {
   const Model m = dart_square();
   const PrintJob job = make_print_job(m, {}, "panel");
   REQUIRE(job.pieces.size() == 1);
@@ -295,7 +295,7 @@ TEST_CASE("a dart is drawn as its two legs and a tip, with matching notches; hol
   CHECK(job.plan.opening_seam == -1);
 }
 
-TEST_CASE("pieces placed by hand stay where they were put; bad placements are refused with where") {
+TEST_CASE("pieces placed by hand stay where they were put, bad placements are refused with where") {
   const Model m = test::pillow(3.5, 0.5);
   PrintOptions o;
   o.positions.push_back({m.pattern.patches[1].id, 0, 1.0, 2.0, 90});
