@@ -21,6 +21,11 @@
 //   face_origin[f]  after an operation meshed the pattern afresh: the face of the previous topology that
 //              f lies on (-1: none), so a solver can carry its per-face state over; empty otherwise
 //              (build_topology clears it; a solver's reset consumes it)
+//   face_stress[9g..9g+8]  the cloth's stress at the last equilibrium on face g of the topology it was
+//              stored on (the one face_origin refers to, when an operation set it): a 3x3 map of 3D
+//              tangent vectors, row-major, so it depends on no face's rest frame and survives new rest
+//              lengths; empty when there is none. The runner stores it after each operation, the next
+//              operation's first reset reads it through face_origin (a cut's kept faces keep their stress)
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -38,6 +43,7 @@ struct SimMesh {
   std::vector<uint8_t> pinned;
   std::vector<uint8_t> seam;
   std::vector<int32_t> face_origin;
+  std::vector<float> face_stress;
 
   int32_t num_vertices() const { return static_cast<int32_t>(x.size()); }
   int32_t num_faces() const { return static_cast<int32_t>(tri.size()); }

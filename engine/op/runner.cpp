@@ -196,6 +196,7 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
   rep.input_error_max = last.input_error_max;
   rep.note = last.note;
   rep.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  solver.store_stress(work.mesh);  // the next operation starts from this stress (SimMesh::face_stress)
   document = std::move(work);
   return rep;
 }

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <utility>
 
 #include "engine/core/error.hpp"
@@ -101,9 +102,20 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   // from the old shape rebuilds the stress from nothing (a third more iterations per step on a fine bear).
   // The maps are computed beside the factorization (first_shape below), from the old faces' state: x, tri
   // and u stay until then, and the old rest gradients are kept aside while b is rebuilt.
-  const bool carries = warm && mesh.face_origin.size() == mesh.tri.size() && s.tri.size() == static_cast<size_t>(s.nf) &&
-                       s.u.size() == 6 * static_cast<size_t>(s.nf) && s.x.size() == 3 * static_cast<size_t>(s.nv) &&
-                       s.b.size() == 6 * static_cast<size_t>(s.nf);
+  // An operation's first reset has no state of the last one's: its stress comes from mesh.face_stress,
+  // which the runner stored at the end of that operation (store_stress).
+  const bool carries = warm && s.nf > 0 && mesh.face_origin.size() == mesh.tri.size() &&
+                       s.tri.size() == static_cast<size_t>(s.nf) && s.u.size() == 6 * static_cast<size_t>(s.nf) &&
+                       s.x.size() == 3 * static_cast<size_t>(s.nv) && s.b.size() == 6 * static_cast<size_t>(s.nf);
+  const bool carries_stored = !carries && mesh.face_origin.size() == mesh.tri.size() && !mesh.face_stress.empty() &&
+                              mesh.face_stress.size() % 9 == 0;
+  std::vector<int32_t> stored_origin;
+  std::vector<float> stored_stress;
+  if (carries_stored) {
+    stored_origin = mesh.face_origin;
+    stored_stress = std::move(mesh.face_stress);
+  }
+  mesh.face_stress.clear();
   const bool same_topology = s.nv == mesh.num_vertices() && s.nf == mesh.num_faces() && mesh.face_origin.empty();
   std::vector<int32_t> origin;
   HugeVector<double> b_old;
@@ -185,6 +197,18 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   std::vector<double> carried;
   auto first_shape = [&] {
     if (carries) carried = stress_maps(origin, s.tri, s.x, s.u, b_old);
+    double carried_scale = u_scale;
+    if (carries_stored) {
+      // Stored as the true stress (the scaled multipliers times their rho): scaled to this reset's rho.
+      carried.assign(9 * static_cast<size_t>(s.nf), 0.0);
+      const int64_t stored_faces = static_cast<int64_t>(stored_stress.size() / 9);
+      for (int32_t f = 0; f < s.nf; ++f) {
+        const int32_t g = stored_origin[f];
+        if (g < 0 || g >= stored_faces) continue;
+        for (int k = 0; k < 9; ++k) carried[9 * static_cast<size_t>(f) + k] = stored_stress[9 * static_cast<size_t>(g) + k];
+      }
+      carried_scale = 1.0 / s.rho;
+    }
     s.x.resize(3 * static_cast<size_t>(s.nv));
     // The face pass writes every corner before the gather reads it: no need to clear them.
     s.rhs_out.resize(9 * static_cast<size_t>(s.nf));
@@ -217,7 +241,7 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
             std::fill_n(uf, 6, 0.0);
             continue;
           }
-          carry_stress(&carried[9 * static_cast<size_t>(f)], f0, f1, u_scale, uf);
+          carry_stress(&carried[9 * static_cast<size_t>(f)], f0, f1, carried_scale, uf);
         }
       });
     }
@@ -243,6 +267,18 @@ void AdmmSolver::reset(SimMesh& mesh, bool warm) {
   stretch_residual_ = 0.0;
   tolerance_factor_ = 1.0;
   settle_until_ = -1;
+}
+
+void AdmmSolver::store_stress(SimMesh& mesh) const {
+  const Impl& s = *impl_;
+  mesh.face_stress.clear();
+  if (s.nf != mesh.num_faces() || s.tri != mesh.tri || s.u.size() != 6 * static_cast<size_t>(s.nf)) return;
+  std::vector<int32_t> same(static_cast<size_t>(s.nf));
+  std::iota(same.begin(), same.end(), 0);
+  // The x the multipliers were last updated with, which mesh.x is (rounded to floats).
+  const std::vector<double> maps = stress_maps(same, s.tri, s.x, s.u, s.b);
+  mesh.face_stress.resize(maps.size());
+  for (size_t k = 0; k < maps.size(); ++k) mesh.face_stress[k] = static_cast<float>(s.rho * maps[k]);
 }
 
 void AdmmSolver::settle() {

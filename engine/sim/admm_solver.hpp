@@ -100,6 +100,7 @@ class AdmmSolver final : public Solver {
   SimStatus run(SimMesh& mesh, int64_t budget) override;
   const SimStatus& status() const override { return status_; }
   void settle() override;
+  void store_stress(SimMesh& mesh) const override;
   double stretch_residual() const { return stretch_residual_; }
   // The penalty now, relative to AdmmParams::rho_scale (rho_soft once residual balancing softened it), and
   // whether a softened penalty swung and was taken back since the last cold start.

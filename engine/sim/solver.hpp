@@ -34,6 +34,9 @@ class Solver {
   // rest lengths; run() then stops at the tighter rule or the bound), until the next reset. A solver
   // without it stays where it is (run() returns at once).
   virtual void settle() {}
+  // Leaves the stress of the equilibrium just reached in mesh.face_stress for the next operation's first
+  // reset (SimMesh::face_stress); a solver that keeps none clears it.
+  virtual void store_stress(SimMesh& mesh) const { mesh.face_stress.clear(); }
 };
 
 }  // namespace plushie

@@ -340,6 +340,7 @@ void CutOperation::construct(Model& model) {
   for (Seam& s : cap_seams) pattern.seams.push_back(std::move(s));
   model.pattern = std::move(pattern);
   const Eigen::Vector3d o = model.origin;
+  std::vector<float> stress = std::move(model.mesh.face_stress);  // the old faces', read through face_origin
   model.mesh = SimMesh{};
   model.mesh.x.resize(world.size());
   model.mesh.y.resize(world.size());
@@ -349,6 +350,7 @@ void CutOperation::construct(Model& model) {
   for (size_t v = 0; v < world.size(); ++v) model.set_world(static_cast<int32_t>(v), world[v]);
   model.compile();
   model.mesh.face_origin = std::move(origin);
+  model.mesh.face_stress = std::move(stress);
   const std::string problem = model.validity_problem();
   if (!problem.empty()) throw std::logic_error("cut: the cut model breaks an invariant: " + problem);
   prepare_fit(model, next_patch_id - static_cast<int32_t>(loops.size()));

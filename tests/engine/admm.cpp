@@ -292,6 +292,48 @@ TEST_CASE("ADMM carries the stress over a new topology: the stuffed shape's face
   CHECK(cold.volume() == doctest::Approx(m.mesh.volume()).epsilon(0.005));
 }
 
+TEST_CASE("ADMM carries a stored stress into a fresh solver: the next operation's first equilibrium restarts at equilibrium") {
+  Model m = test::pillow(5.0, 0.4);
+  AdmmSolver s;
+  s.reset(m.mesh);
+  REQUIRE(s.run(m.mesh, 100000).converged);
+  s.store_stress(m.mesh);
+  const int32_t nf = m.mesh.num_faces();
+  REQUIRE(m.mesh.face_stress.size() == 9 * static_cast<size_t>(nf));
+  // Faces renumbered, as an operation's new topology is; a fresh solver, as the next operation's runner has.
+  SimMesh next = m.mesh;
+  std::reverse(next.tri.begin(), next.tri.end());
+  next.build_topology();
+  next.seam.assign(next.num_edges(), 0);
+  for (int32_t e = 0; e < m.mesh.num_edges(); ++e) {
+    const int32_t to = next.find_edge(m.mesh.edge_v0[e], m.mesh.edge_v1[e]);
+    REQUIRE(to >= 0);
+    next.rest[to] = m.mesh.rest[e];
+    next.seam[to] = m.mesh.seam[e];
+  }
+  SimMesh cold = next;
+  cold.face_stress.clear();
+  next.face_origin.resize(nf);
+  for (int32_t f = 0; f < nf; ++f) next.face_origin[f] = nf - 1 - f;
+  AdmmSolver carried_solver, cold_solver;
+  carried_solver.reset(next);
+  CHECK(next.face_stress.empty());  // consumed
+  cold_solver.reset(cold);
+  const SimStatus carried = carried_solver.run(next, 100000);
+  const SimStatus rebuilt = cold_solver.run(cold, 100000);
+  REQUIRE(carried.converged);
+  REQUIRE(rebuilt.converged);
+  MESSAGE("iterations: " << carried.cycles << " with the stored stress, " << rebuilt.cycles << " without");
+  CHECK(carried.cycles * 3 < rebuilt.cycles);
+  CHECK(next.volume() == doctest::Approx(m.mesh.volume()).epsilon(0.002));
+  // A stored stress without a face map (a topology it was not stored on) is not read.
+  SimMesh unmapped = cold;
+  unmapped.face_stress = m.mesh.face_stress;
+  AdmmSolver plain;
+  plain.reset(unmapped);
+  CHECK(plain.run(unmapped, 100000).cycles == rebuilt.cycles);
+}
+
 TEST_CASE("ADMM's over-relaxation reaches the same stuffed shape from a flat pattern in fewer iterations") {
   Model plain = test::pillow(10.0, 0.88), relaxed = plain;
   AdmmParams one;
