@@ -57,7 +57,8 @@ target_link_libraries(plushie_mesher PUBLIC Eigen3::Eigen plushie_engine PRIVATE
 
 # Pattern surgery: edits of the pattern that keep its invariants (engine/surgery/); it meshes with the
 # mesher above.
-add_library(plushie_surgery surgery/two_sided.cpp surgery/cut_pattern.cpp surgery/cross_section.cpp)
+add_library(plushie_surgery surgery/two_sided.cpp surgery/cut_pattern.cpp surgery/cross_section.cpp
+            surgery/sew_patch.cpp surgery/relocate.cpp)
 target_include_directories(plushie_surgery PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_surgery PUBLIC plushie_mesher plushie_engine)
 

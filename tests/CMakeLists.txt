@@ -19,6 +19,7 @@ add_executable(plushie_tests
   engine/surface_query.cpp
   engine/sweep_cut.cpp
   engine/cut_pattern.cpp
+  engine/sew_patch.cpp
   engine/design.cpp
   ops/create.cpp
   ops/cut.cpp

@@ -159,7 +159,7 @@ PatternCut cut_pattern(const Pattern& pattern, const std::vector<double>& sides)
       std::vector<int32_t> local(piece.uv.size(), -1);
       std::vector<Eigen::Vector2d> uv;
       std::vector<int32_t> v3;
-      PatternCut::PatchMap map;
+      PatchMap map;
       map.old_id = old.id;
       std::vector<std::array<int32_t, 3>> tris;
       for (size_t ti = 0; ti < piece.tris.size(); ++ti) {

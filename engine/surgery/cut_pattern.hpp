@@ -17,6 +17,7 @@
 
 #include "engine/core/model.hpp"
 #include "engine/core/pattern.hpp"
+#include "engine/surgery/patch_map.hpp"
 
 namespace plushie {
 
@@ -31,11 +32,6 @@ struct PatternCut {
 
   // Per new patch, in pattern.patches order: the old patch's id, and per vertex the old pattern vertex
   // it is (-1: a crossing), per triangle the old triangle (in the old patch's triangles() order) it lies in.
-  struct PatchMap {
-    int32_t old_id = -1;
-    std::vector<int32_t> vertex_from;
-    std::vector<int32_t> triangle_from;
-  };
   std::vector<PatchMap> patches;
   std::vector<int32_t> seam_from;  // per new seam: the old seam's id
 

@@ -2,6 +2,7 @@
 // and stress carried over: the remeshing fit step, and the coarse level's end (refine, while_settling).
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -12,7 +13,7 @@
 #include "engine/geom/mesher.hpp"
 #include "engine/geom/outline_repair.hpp"
 #include "engine/geom/surface_smoothing.hpp"
-#include "engine/geom/triangle_locator.hpp"
+#include "engine/surgery/relocate.hpp"
 #include "engine/surgery/two_sided.hpp"
 #include "ops/create/create.hpp"
 #include "ops/create/create_detail.hpp"
@@ -104,18 +105,14 @@ bool CreateOperation::place(Model& model, FreshMesh fresh, const std::vector<Eig
   const Patch& old_back = model.pattern.patch(back_id_);
   const auto old_tris = old_front.triangles();
   const double area_before = old_front.area();
-  const TriangleLocator locator(moved_uv, old_tris, 2.0 * pattern_edge_);
+  const Relocation on_old = relocate(moved_uv, old_tris, pm.vertices, pm.triangles, 2.0 * pattern_edge_);
   std::vector<Eigen::Vector3d> world(sides.num_vertices3d);
   const int32_t n = static_cast<int32_t>(pm.vertices.size());
   par::parallel_for(0, n, 1024, [&](const par::Range& r) {
     for (int32_t i = r.begin(); i != r.end(); ++i) {
-      const auto hit = locator.locate(pm.vertices[i]);
-      const auto& t = old_tris[std::max(hit.triangle, 0)];  // -1 only for a non-finite point
-      Eigen::Vector3d f = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
-      for (int c = 0; c < 3; ++c) {
-        f += hit.weights[c] * model.world(old_front.vertex3d(t[c]));
-        b += hit.weights[c] * model.world(old_back.vertex3d(t[c]));  // the back is the front's mirror: same indices
-      }
+      const auto& t = old_tris[on_old.triangle[i]];
+      const Eigen::Vector3d f = world_on(model, old_front, t, on_old.weights[i]);
+      const Eigen::Vector3d b = world_on(model, old_back, t, on_old.weights[i]);  // the back is the front's mirror: same indices
       if (sides.back_v3[i] == i) {
         world[i] = 0.5 * (f + b);  // a rim vertex: both sides meet there
       } else {
@@ -125,32 +122,15 @@ bool CreateOperation::place(Model& model, FreshMesh fresh, const std::vector<Eig
     }
   });
   // Each new face lies on the old face under its centroid: the solver carries that face's stress over.
-  auto face_offsets = [&] {
-    std::pair<int32_t, int32_t> at{0, 0};
-    int32_t offset = 0;
-    for (const Patch& p : model.pattern.patches) {
-      if (p.id == front_id_) at.first = offset;
-      if (p.id == back_id_) at.second = offset;
-      offset += p.num_triangles();
-    }
-    return at;
-  };
-  const auto [old_front_at, old_back_at] = face_offsets();
-  std::vector<int32_t> under(pm.triangles.size());
-  par::parallel_for(0, static_cast<int32_t>(pm.triangles.size()), 1024, [&](const par::Range& r) {
-    for (int32_t j = r.begin(); j != r.end(); ++j) {
-      const auto& t = pm.triangles[j];
-      under[j] = locator.locate((pm.vertices[t[0]] + pm.vertices[t[1]] + pm.vertices[t[2]]) / 3.0).triangle;
-    }
-  });
+  const std::map<int32_t, int32_t> old_faces = first_faces(model.pattern);
   install(model, std::move(sides), pm, world);
-  const auto [front_at, back_at] = face_offsets();
+  const std::map<int32_t, int32_t> new_faces = first_faces(model.pattern);
   std::vector<int32_t>& origin = model.mesh.face_origin;
   origin.assign(model.mesh.num_faces(), -1);
-  for (size_t j = 0; j < under.size(); ++j) {
-    if (under[j] < 0) continue;
-    origin[front_at + j] = old_front_at + under[j];
-    origin[back_at + j] = old_back_at + under[j];  // the back's triangles are the front's, mirrored
+  for (size_t j = 0; j < on_old.under.size(); ++j) {
+    if (on_old.under[j] < 0) continue;
+    origin[new_faces.at(front_id_) + j] = old_faces.at(front_id_) + on_old.under[j];
+    origin[new_faces.at(back_id_) + j] = old_faces.at(back_id_) + on_old.under[j];  // the back's triangles are the front's, mirrored
   }
   const double growth = std::sqrt(std::abs(model.pattern.patch(front_id_).area() / area_before));
   if (std::isfinite(growth) && std::abs(growth - 1.0) > 1e-3) scale_about_centroid(model.mesh, growth);

@@ -23,6 +23,8 @@
 #include "engine/query/sweep_cut.hpp"
 #include "engine/surgery/cross_section.hpp"
 #include "engine/surgery/cut_pattern.hpp"
+#include "engine/surgery/relocate.hpp"
+#include "engine/surgery/sew_patch.hpp"
 
 namespace plushie::ops {
 
@@ -34,16 +36,6 @@ std::string place(const Eigen::Vector2d& p) {
   s << std::fixed << "(" << p.x() << ", " << p.y() << ")";
   return s.str();
 }
-
-// A body patch as flat arrays while the caps' extra outline points are split into its cut edges.
-struct BodyArrays {
-  int32_t id = 0;
-  std::string name, part;
-  std::vector<Eigen::Vector2d> uv;
-  std::vector<int32_t> v3;
-  std::vector<std::array<int32_t, 3>> tris;
-  std::vector<int32_t> tri_from;  // the old model's face index each triangle lies on
-};
 
 }  // namespace
 
@@ -118,86 +110,82 @@ void CutOperation::construct(Model& model) {
                        " separate pieces; cut so that one piece stays");
   }
 
-  // The body's patches as arrays, their faces mapped onto the old model's (the solver's stress carries over).
-  std::map<int32_t, int32_t> old_face_start;  // old patch id -> its first face in the old SimMesh
-  for (int32_t pi = 0, f = 0; pi < static_cast<int32_t>(model.pattern.patches.size()); ++pi) {
-    old_face_start[model.pattern.patches[pi].id] = f;
-    f += model.pattern.patches[pi].num_triangles();
-  }
-  std::vector<BodyArrays> body(cut.pattern.patches.size());
-  std::map<std::pair<int32_t, int32_t>, std::pair<size_t, double>> open_edge;  // (3D a, 3D b) -> (patch index, length)
-  for (size_t pi = 0; pi < cut.pattern.patches.size(); ++pi) {
-    const Patch& p = cut.pattern.patches[pi];
-    BodyArrays& b = body[pi];
-    b.id = p.id;
-    b.name = p.name;
-    b.part = p.part;
-    b.uv = p.all_uv();
-    for (int32_t i = 0; i < p.num_vertices(); ++i) b.v3.push_back(p.vertex3d(i));
-    b.tris = p.triangles();
-    for (int32_t t : cut.patches[pi].triangle_from) b.tri_from.push_back(old_face_start.at(cut.patches[pi].old_id) + t);
-    for (const auto& [a, c] : cut.open_edges[pi]) open_edge[{b.v3[a], b.v3[c]}] = {pi, (b.uv[c] - b.uv[a]).norm()};
-  }
+  // The caps: each loop's cross-section unrolled, sized to the cut edges' pattern lengths, meshed; the
+  // points the mesher adds on its outline are split into the body's cut edges at the same fractions
+  // (split_boundary_edges), then each cap is sewn on (sew_patch).
   std::vector<Eigen::Vector3d> world = carried_positions(cut, model);
-
-  // The caps: each loop's cross-section unrolled, sized to the cut edges' pattern lengths, meshed.
-  const double pattern_edge = edge * [&] {
-    // The pattern's edges are longer than the cloth's by the stuffing's shrink: mesh the cap at the
-    // body's own pattern spacing along the cut.
-    double sum = 0.0;
-    size_t n = 0;
-    for (const auto& [key, e] : open_edge) {
-      sum += e.second;
-      ++n;
-    }
-    double len3 = 0.0;
-    for (const auto& [key, e] : open_edge) len3 += (world[key.second] - world[key.first]).norm();
-    return len3 > 0 ? std::clamp(sum / len3, 0.5, 2.0) : 1.0;
-  }();
-  std::vector<Patch> caps;
-  std::vector<Seam> cap_seams;
-  int32_t next_patch_id = cut.pattern.next_patch_id, next_seam_id = cut.pattern.next_seam_id;
-  int32_t next3 = n3_body;
+  const BoundaryEdges cut_edges(cut.pattern);
+  auto cut_edge = [&](int32_t a, int32_t b) {  // the body's open edge from 3D vertex a to b
+    const BoundaryEdges::Edge* e = cut_edges.find(a, b);
+    if (!e || e->sewn) throw std::logic_error("cut: a cap edge has no cut edge to be sewn to");
+    return e;
+  };
+  auto pattern_length = [&](const BoundaryEdges::Edge* e) {
+    const Patch& p = cut.pattern.patches[e->patch];
+    return (p.uv(e->to) - p.uv(e->from)).norm();
+  };
+  // The pattern's edges are longer than the cloth's by the stuffing's shrink: mesh the caps at the body's
+  // own pattern spacing along the cut.
+  double pattern_edge = edge;
+  {
+    double len2 = 0.0, len3 = 0.0;
+    for (const SweepLoop& loop : loops)
+      for (size_t k = 0; k < loop.crossings.size(); ++k) {
+        const int32_t a = new_id(loop.crossings[k]), b = new_id(loop.crossings[(k + 1) % loop.crossings.size()]);
+        const BoundaryEdges::Edge* e = cut_edges.find(a, b);
+        if (!e) e = cut_edges.find(b, a);
+        if (!e) continue;
+        len2 += pattern_length(e);
+        len3 += (world[b] - world[a]).norm();
+      }
+    if (len3 > 0) pattern_edge *= std::clamp(len2 / len3, 0.5, 2.0);
+  }
+  struct Cap {
+    UnrolledLoop unrolled;
+    Polyline2 sized;
+    PlanarMesh pm;
+    std::vector<int32_t> v3;  // per cap vertex: its 3D vertex (the outline's), -1 inside
+  };
+  std::vector<Cap> caps(loops.size());
+  std::vector<EdgeSplit> splits;
+  std::vector<std::pair<size_t, int32_t>> split_vertex;  // per split point, in order: (cap, cap vertex)
   rim_.clear();
-  for (const SweepLoop& loop : loops) {
-    const UnrolledLoop u = unroll_loop(loop);
-    const size_t n = u.outline.size();
+  for (size_t l = 0; l < loops.size(); ++l) {
+    Cap& cap = caps[l];
+    cap.unrolled = unroll_loop(loops[l]);
+    const Polyline2& outline = cap.unrolled.outline;
+    const size_t n = outline.size();
     std::vector<int32_t> ids(n);
-    for (size_t k = 0; k < n; ++k) ids[k] = new_id(loop.crossings[u.crossing[k]]);
+    for (size_t k = 0; k < n; ++k) ids[k] = new_id(loops[l].crossings[cap.unrolled.crossing[k]]);
     // The body edge each cap edge is sewn to runs the other way (both patches counter-clockwise).
     std::vector<double> lengths(n);
-    std::vector<size_t> edge_patch(n);
-    for (size_t k = 0; k < n; ++k) {
-      auto it = open_edge.find({ids[(k + 1) % n], ids[k]});
-      if (it == open_edge.end()) it = open_edge.find({ids[k], ids[(k + 1) % n]});
-      if (it == open_edge.end()) throw std::logic_error("cut: a cap edge has no cut edge to be sewn to");
-      edge_patch[k] = it->second.first;
-      lengths[k] = it->second.second;
-    }
-    const Polyline2 sized = with_edge_lengths(u.outline, lengths);
+    for (size_t k = 0; k < n; ++k) lengths[k] = pattern_length(cut_edge(ids[(k + 1) % n], ids[k]));
+    cap.sized = with_edge_lengths(outline, lengths);
+    const Polyline2& sized = cap.sized;
     if (!is_simple_polygon(sized))
       throw InputError("the cut's cross-section near " + place(view_.to_view(world[ids[0]]).head<2>()) +
                        " folds over itself; cut with a smoother stroke");
-    PlanarMesh pm;
     try {
       const size_t budget = static_cast<size_t>(std::min<double>(
           params::kMaxVertices, 8.0 * std::abs(signed_area(sized)) / (std::sqrt(3.0) * pattern_edge * pattern_edge) + 4.0 * n + 1000));
-      pm = mesh_polygon(sized, pattern_edge, budget);
+      cap.pm = mesh_polygon(sized, pattern_edge, budget);
     } catch (const std::exception& e) {
       throw InputError("the cut's cross-section near " + place(view_.to_view(world[ids[0]]).head<2>()) +
                        " could not be meshed (" + e.what() + "); cut with a smoother stroke");
     }
-    // The outline's points, kept by the mesher; the points it added on the outline's edges are split into
-    // the body's cut edges too, at the same fraction, so both sides of each seam keep the same points.
+    const PlanarMesh& pm = cap.pm;
+    // The outline's points, kept by the mesher, are the crossings.
     std::map<std::pair<double, double>, int32_t> index_of;
     for (size_t i = 0; i < pm.vertices.size(); ++i) index_of[{pm.vertices[i].x(), pm.vertices[i].y()}] = static_cast<int32_t>(i);
     std::vector<int32_t> corner(n);
+    cap.v3.assign(pm.vertices.size(), -1);
     for (size_t k = 0; k < n; ++k) {
       const auto it = index_of.find({sized[k].x(), sized[k].y()});
       if (it == index_of.end()) throw std::logic_error("cut: the mesher moved a cap outline point");
       corner[k] = it->second;
+      cap.v3[corner[k]] = ids[k];
     }
-    // The cap's boundary loop, by its boundary edges (used by one triangle).
+    // The cap's outline by its boundary edges (used by one triangle).
     std::map<std::pair<int32_t, int32_t>, int> uses;
     for (const auto& t : pm.triangles)
       for (int c = 0; c < 3; ++c) ++uses[std::minmax(t[c], t[(c + 1) % 3])];
@@ -205,11 +193,8 @@ void CutOperation::construct(Model& model) {
     for (const auto& t : pm.triangles)
       for (int c = 0; c < 3; ++c)
         if (uses[std::minmax(t[c], t[(c + 1) % 3])] == 1) next_on_boundary[t[c]] = t[(c + 1) % 3];
-    std::vector<int32_t> cap_v3(pm.vertices.size(), -1);
-    for (size_t k = 0; k < n; ++k) cap_v3[corner[k]] = ids[k];
-    // Walk each outline edge's boundary points, from corner k to corner k + 1.
-    std::vector<int32_t> boundary;         // cap vertices in order
-    std::vector<size_t> boundary_patch;    // the body patch the edge after it is sewn to
+    // The points between corner k and k + 1 split the body's edge from ids[k + 1] to ids[k], nearest
+    // ids[k + 1] first.
     for (size_t k = 0; k < n; ++k) {
       const int32_t from = corner[k], to = corner[(k + 1) % n];
       std::vector<int32_t> between;
@@ -217,63 +202,47 @@ void CutOperation::construct(Model& model) {
         between.push_back(v);
         if (between.size() > pm.vertices.size()) throw std::logic_error("cut: the cap's boundary does not close");
       }
-      boundary.push_back(from);
-      boundary_patch.push_back(edge_patch[k]);
-      if (!between.empty()) {
-        // Split the body's edge (ids[k + 1] -> ids[k]) at each point, nearest ids[k + 1] first.
-        BodyArrays& b = body[edge_patch[k]];
-        const int32_t A = ids[k], B = ids[(k + 1) % n];
-        int32_t a = -1, c = -1;
-        for (int32_t i = 0; i < static_cast<int32_t>(b.v3.size()); ++i) {
-          if (b.v3[i] == B) a = i;
-          if (b.v3[i] == A) c = i;
-        }
-        const double len = (sized[(k + 1) % n] - sized[k]).norm();
-        for (auto it = between.rbegin(); it != between.rend(); ++it) {
-          const double f = len > 0 ? (pm.vertices[*it] - sized[k]).norm() / len : 0.5;
-          const int32_t id3 = next3++;
-          cap_v3[*it] = id3;
-          world.push_back((1.0 - f) * world[A] + f * world[B]);
-          const int32_t x = static_cast<int32_t>(b.uv.size());
-          b.uv.push_back((1.0 - f) * b.uv[c] + f * b.uv[a]);
-          b.v3.push_back(id3);
-          // The triangle with the boundary edge a -> c (counter-clockwise) becomes (a, x, o) and (x, c, o).
-          bool split = false;
-          for (size_t t = 0; t < b.tris.size() && !split; ++t)
-            for (int e = 0; e < 3; ++e) {
-              auto& tri = b.tris[t];
-              if (tri[e] == a && tri[(e + 1) % 3] == c) {
-                const int32_t o = tri[(e + 2) % 3];
-                tri = {a, x, o};
-                b.tris.push_back({x, c, o});
-                b.tri_from.push_back(b.tri_from[t]);
-                split = true;
-                break;
-              }
-            }
-          if (!split) throw std::logic_error("cut: a cut edge is not on its patch's boundary");
-          a = x;  // the next point (nearer A) splits the rest of the edge
-        }
-        for (int32_t v : between) {
-          boundary.push_back(v);
-          boundary_patch.push_back(edge_patch[k]);
-        }
+      if (between.empty()) continue;
+      const double len = (sized[(k + 1) % n] - sized[k]).norm();
+      EdgeSplit split{ids[(k + 1) % n], ids[k], {}};
+      for (auto it = between.rbegin(); it != between.rend(); ++it) {
+        const double f = len > 0 ? (pm.vertices[*it] - sized[k]).norm() / len : 0.5;
+        split.at.push_back(std::clamp(1.0 - f, 1e-9, 1.0 - 1e-9));
+        split_vertex.push_back({l, *it});
       }
+      splits.push_back(std::move(split));
     }
-    // Interior points: new 3D vertices on the swept surface, where the unrolled section puts them.
-    const std::vector<double> at = cumulative_lengths(stroke_);
+    for (int32_t id : ids) rim_.push_back(id);
+  }
+  SplitEdges split = split_boundary_edges(cut.pattern, splits);
+  for (size_t j = 0; j < split_vertex.size(); ++j) {
+    caps[split_vertex[j].first].v3[split_vertex[j].second] = n3_body + static_cast<int32_t>(j);
+    const double t = split.edge_t[j];
+    world.push_back((1.0 - t) * world[split.edge_a[j]] + t * world[split.edge_b[j]]);
+  }
+  Pattern pattern = std::move(split.pattern);
+  const int32_t first_cap_id = pattern.next_patch_id;
+  const std::vector<double> at = cumulative_lengths(stroke_);
+  for (size_t l = 0; l < caps.size(); ++l) {
+    Cap& cap = caps[l];
+    const size_t n = cap.sized.size();
+    Patch patch = Patch::from_triangles(pattern.next_patch_id, "cut-" + std::to_string(l + 1), cap.pm.vertices,
+                                        cap.pm.triangles, cap.v3);
+    patch.part = pattern.patches.empty() ? "body" : pattern.patches.front().part;
+    SewnPatch sewn = sew_patch(pattern, std::move(patch));
+    if (static_cast<size_t>(pattern.num_vertices3d()) != world.size())
+      throw std::logic_error("cut: the sewn cap's 3D vertices do not follow the body's");
+    // Its inner points: new 3D vertices on the swept surface, where the unrolled section puts them.
     Eigen::Vector2d c_sized(0, 0), c_unrolled(0, 0);
     for (size_t k = 0; k < n; ++k) {
-      c_sized += sized[k];
-      c_unrolled += u.outline[k];
+      c_sized += cap.sized[k];
+      c_unrolled += cap.unrolled.outline[k];
     }
     c_sized /= static_cast<double>(n);
     c_unrolled /= static_cast<double>(n);
-    const double shrink = perimeter(u.outline) / perimeter(sized);
-    for (size_t i = 0; i < pm.vertices.size(); ++i) {
-      if (cap_v3[i] >= 0) continue;
-      cap_v3[i] = next3++;
-      const Eigen::Vector2d sd = c_unrolled + shrink * (pm.vertices[i] - c_sized);
+    const double shrink = perimeter(cap.unrolled.outline) / perimeter(cap.sized);
+    for (int32_t i : sewn.new_vertices) {
+      const Eigen::Vector2d sd = c_unrolled + shrink * (cap.pm.vertices[i] - c_sized);
       const double s = std::clamp(sd.x(), 0.0, at.back());
       size_t seg = 0;
       while (seg + 2 < at.size() && at[seg + 1] < s) ++seg;
@@ -282,62 +251,21 @@ void CutOperation::construct(Model& model) {
       const Eigen::Vector2d xy = (1.0 - f) * stroke_[seg] + f * stroke_[seg + 1];
       world.push_back(view_.to_world(xy.x(), xy.y(), sd.y()));
     }
-    Patch cap = Patch::from_triangles(next_patch_id++, "cut-" + std::to_string(caps.size() + 1), pm.vertices, pm.triangles, cap_v3);
-    cap.part = body.empty() ? "body" : body.front().part;
-    // Seams: one per run of the cap's outline sewn to one body patch; a run all round is split in two.
-    const size_t m = boundary.size();
-    size_t start = 0;
-    for (size_t j = 0; j < m; ++j)
-      if (boundary_patch[j] != boundary_patch[(j + m - 1) % m]) {
-        start = j;
-        break;
-      }
-    std::vector<std::pair<size_t, size_t>> runs;  // [first, last] positions (mod m), last inclusive
-    for (size_t j = 0; j < m;) {
-      size_t r = j;
-      while (r + 1 < m && boundary_patch[(start + r + 1) % m] == boundary_patch[(start + j) % m]) ++r;
-      runs.push_back({start + j, start + r + 1});
-      j = r + 1;
-    }
-    if (runs.size() == 1) runs = {{start, start + m / 2}, {start + m / 2, start + m}};
-    for (const auto& [first, last] : runs) {
-      Seam seam;
-      seam.id = next_seam_id++;
-      seam.sides[0].patch = cap.id;
-      const BodyArrays& b = body[boundary_patch[first % m]];
-      seam.sides[1].patch = b.id;
-      for (size_t j = first; j <= last; ++j) {
-        const int32_t cv = boundary[j % m];
-        seam.sides[0].vertices.push_back(cv);
-        int32_t bv = -1;
-        for (int32_t i = 0; i < static_cast<int32_t>(b.v3.size()); ++i)
-          if (b.v3[i] == cap_v3[cv]) bv = i;
-        if (bv < 0) throw std::logic_error("cut: a cap point has no partner on its body patch");
-        seam.sides[1].vertices.push_back(bv);
-      }
-      cap_seams.push_back(std::move(seam));
-    }
-    for (int32_t id : ids) rim_.push_back(id);
-    caps.push_back(std::move(cap));
+    pattern = std::move(sewn.pattern);
   }
 
-  // The new pattern, the carried shape, and the old faces under the kept ones.
-  Pattern pattern;
-  pattern.next_patch_id = next_patch_id;
-  pattern.next_seam_id = next_seam_id;
+  // The old faces under the kept ones (through both maps), none under the caps': the solver's stress
+  // carries over.
+  const std::map<int32_t, int32_t> old_face_start = first_faces(model.pattern);
   std::vector<int32_t> origin;
-  for (const BodyArrays& b : body) {
-    Patch p = Patch::from_triangles(b.id, b.name, b.uv, b.tris, b.v3);
-    p.part = b.part;
-    pattern.patches.push_back(std::move(p));
-    origin.insert(origin.end(), b.tri_from.begin(), b.tri_from.end());
+  for (size_t pi = 0; pi < pattern.patches.size(); ++pi) {
+    if (pi >= cut.patches.size()) {
+      origin.insert(origin.end(), static_cast<size_t>(pattern.patches[pi].num_triangles()), -1);
+      continue;
+    }
+    const int32_t start = old_face_start.at(cut.patches[pi].old_id);
+    for (int32_t t : split.patches[pi].triangle_from) origin.push_back(start + cut.patches[pi].triangle_from[t]);
   }
-  for (Patch& cap : caps) {
-    origin.insert(origin.end(), static_cast<size_t>(cap.num_triangles()), -1);
-    pattern.patches.push_back(std::move(cap));
-  }
-  pattern.seams = std::move(cut.pattern.seams);
-  for (Seam& s : cap_seams) pattern.seams.push_back(std::move(s));
   model.pattern = std::move(pattern);
   const Eigen::Vector3d o = model.origin;
   std::vector<float> stress = std::move(model.mesh.face_stress);  // the old faces', read through face_origin
@@ -353,7 +281,7 @@ void CutOperation::construct(Model& model) {
   model.mesh.face_stress = std::move(stress);
   const std::string problem = model.validity_problem();
   if (!problem.empty()) throw std::logic_error("cut: the cut model breaks an invariant: " + problem);
-  prepare_fit(model, next_patch_id - static_cast<int32_t>(loops.size()));
+  prepare_fit(model, first_cap_id);
 }
 
 void CutOperation::prepare_fit(Model& model, int32_t first_cap_id) {
