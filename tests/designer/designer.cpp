@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include "engine/core/error.hpp"
@@ -155,6 +156,57 @@ TEST_CASE("the document's undo and redo restore whole states, and save writes a 
   CHECK_THROWS_WITH_AS(open_design(dir.path / "bad.json", registry, {}), doctest::Contains("bad.json: op 0 (create)"),
                        InputError);
   CHECK(doc.state().design.ops.size() == 1);
+}
+
+TEST_CASE("a texture on a piece that a cut trims stays on the piece that keeps its id, on the same fabric") {
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
+  Model m;
+  m.edge_length = 0.9;
+  doc.commit(create, m, run_design_op(m, create, 0, registry, {}));
+  const Model before = doc.model();
+  REQUIRE(before.pattern.patches.size() == 2);
+  const int32_t front = before.pattern.patches[0].id, back = before.pattern.patches[1].id;
+  doc.set_texture(front, "/fabrics/gingham.png");
+  doc.set_texture(back, "/fabrics/dots.png");
+  // A cut across the bottom: the front and the back lose their lower part, a new cap closes it.
+  const nlohmann::json cut = {{"op", "cut"}, {"stroke", {{-9.0, -3.5}, {9.0, -3.5}}}};
+  Model after = doc.model();
+  doc.commit(cut, after, run_design_op(after, cut, 1, registry, {}));
+  const Pattern& p = doc.model().pattern;
+  REQUIRE(p.patches.size() == 3);
+  CHECK(doc.state().design.textures.at(front) == "/fabrics/gingham.png");
+  CHECK(doc.state().design.textures.at(back) == "/fabrics/dots.png");
+  CHECK(doc.state().design.textures.count(p.patches[2].id) == 0);  // the cap is a new piece, plain
+  for (int32_t id : {front, back}) {
+    CAPTURE(id);
+    const Patch& old = before.pattern.patch(id);
+    const Patch& kept = p.patch(id);
+    CHECK(kept.area() < old.area());
+    CHECK(kept.area() > 0.5 * old.area());  // the larger part stays under the id
+    // The outline away from the cut is where it was on the fabric, bit for bit (the fit moves only the cut
+    // edges, and relaxes the inside after them), so the image stays on the same cloth there.
+    std::set<std::pair<double, double>> was;
+    for (int32_t v = 0; v < old.num_vertices(); ++v) was.insert({old.uv(v).x(), old.uv(v).y()});
+    const auto loops = kept.boundary_loops();
+    REQUIRE(loops.size() == 1);
+    size_t stayed = 0;
+    for (int32_t v : loops.front()) stayed += was.count({kept.uv(v).x(), kept.uv(v).y()});
+    // The old outline's points well above the cut (the stroke at y = -3.5; the front's (u, v) is the view
+    // plane's, the back's mirrored in u) all stay.
+    const auto old_loops = old.boundary_loops();
+    size_t above = 0;
+    for (int32_t v : old_loops.front()) above += old.uv(v).y() > -2.0;
+    MESSAGE("outline points where they were: " << stayed << " of " << loops.front().size() << ", " << above
+                                               << " of the old outline above y = -2");
+    CHECK(above > 20);
+    CHECK(stayed >= above);
+  }
+  CHECK(doc.undo());
+  CHECK(doc.model().pattern.patches.size() == 2);
+  CHECK(doc.state().design.textures.at(front) == "/fabrics/gingham.png");
 }
 
 TEST_CASE("the file dialog lists folders and designs, moves up and in, and names new files") {
