@@ -192,10 +192,10 @@ void OutlineFitter::apply_alignment(Model& model) const {
 }
 
 std::optional<std::string> OutlineFitter::end(const FitStatus& st) {
-  // Converged within tolerance; stalled (the mean gap has not improved by 2% for a few steps); or out of
-  // steps. Nothing while the fit goes on.
+  // Converged within tolerance; stalled (the mean gap has not improved by 2%, and by stall_gain of the
+  // size, for a few steps); or out of steps. Nothing while the fit goes on.
   if (st.error_mean < params_.tolerance_mean * size_ && st.error_max < params_.tolerance_max * size_) return std::string();
-  if (st.error_mean < state_.best_mean * 0.98) {
+  if (st.error_mean < std::min(state_.best_mean * 0.98, state_.best_mean - params_.stall_gain * size_)) {
     state_.best_mean = st.error_mean;
     state_.since_best = 0;
   } else if (++state_.since_best >= params_.stall_iterations) {

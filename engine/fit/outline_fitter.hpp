@@ -37,6 +37,7 @@ struct FitParams {
   int gap_smoothing_passes = 2;    // at least this many (1/4, 1/2, 1/4) passes over the gaps along the run
   double gap_smoothing_length = 0.017;  // ... and as many as spread a gap over this fraction of the size
   int stall_iterations = 4;        // give up when the mean gap has not improved by 2% for this many steps
+  double stall_gain = 0.0;         // ... nor by this fraction of the size (0: only the 2% count)
   double min_area_ratio = 0.1;     // a step may not shrink a pattern triangle below this x its meshed area
   double remesh_below = 0.5;       // a step held back to less than this fraction of its move remeshes (0: never)
   // The gaps are low-passed along the run at this fraction of the size (Gaussian sigma) before they are

@@ -302,6 +302,11 @@ void CutOperation::prepare_fit(Model& model, int32_t first_cap_id) {
   fit::FitParams params;
   params.two_way = false;     // the stroke runs on past the model
   params.remesh_below = 0.0;  // no remeshing: a step that cannot be applied ends the fit
+  // The rim cannot reach the stroke where its runs end at old seams (those ends stay put) and the caps
+  // bulge: steps that gain under 0.1% of the size are the last few tenths of a millimetre, not worth a
+  // second of a 40k-vertex model's time.
+  params.stall_gain = 0.001;
+  params.stall_iterations = 3;
   fitters_.clear();
   cut_edge_.clear();
   for (const Patch& p : model.pattern.patches) {
