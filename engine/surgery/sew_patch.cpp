@@ -16,19 +16,17 @@ uint64_t pair_key(int32_t a, int32_t b) {
   return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b);
 }
 
-// A patch's triangles' halfedges whose reverse is no halfedge: its boundary, directed as its triangles
-// run (the inside on the left). Per boundary edge (from, to) the triangle it belongs to.
-std::unordered_map<uint64_t, int32_t> boundary_halfedges(const std::vector<std::array<int32_t, 3>>& tris) {
-  std::unordered_set<uint64_t> all;
-  all.reserve(3 * tris.size());
-  for (const auto& t : tris)
-    for (int c = 0; c < 3; ++c) all.insert(pair_key(t[c], t[(c + 1) % 3]));
+// A patch's boundary edges, directed as its triangles run them (the inside on the left): OpenMesh's
+// boundary halfedges reversed. Per boundary edge (from, to) the triangle it belongs to.
+std::unordered_map<uint64_t, int32_t> boundary_halfedges(const Patch& patch) {
+  const PatchMesh& mesh = patch.mesh();
   std::unordered_map<uint64_t, int32_t> out;
-  for (size_t i = 0; i < tris.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const int32_t a = tris[i][c], b = tris[i][(c + 1) % 3];
-      if (!all.count(pair_key(b, a))) out.emplace(pair_key(a, b), static_cast<int32_t>(i));
-    }
+  for (auto h : mesh.halfedges()) {
+    if (!mesh.is_boundary(h)) continue;
+    const auto inner = mesh.opposite_halfedge_handle(h);
+    const int32_t from = mesh.from_vertex_handle(inner).idx(), to = mesh.to_vertex_handle(inner).idx();
+    out.emplace(pair_key(from, to), mesh.face_handle(inner).idx());
+  }
   return out;
 }
 
@@ -66,8 +64,7 @@ BoundaryEdges::BoundaryEdges(const Pattern& pattern) {
   const SewnAt sewn = sewn_edges(pattern);
   for (size_t pi = 0; pi < pattern.patches.size(); ++pi) {
     const Patch& p = pattern.patches[pi];
-    const auto tris = p.triangles();
-    for (const auto& [k, t] : boundary_halfedges(tris)) {
+    for (const auto& [k, t] : boundary_halfedges(p)) {
       const int32_t from = static_cast<int32_t>(k >> 32), to = static_cast<int32_t>(k & 0xffffffffu);
       const auto [lo, hi] = std::minmax(from, to);
       Edge e{static_cast<int32_t>(pi), from, to, sewn.count({static_cast<int32_t>(pi), lo, hi}) > 0};
@@ -81,11 +78,10 @@ const BoundaryEdges::Edge* BoundaryEdges::find(int32_t a, int32_t b) const {
   return it == edges_.end() ? nullptr : &it->second;
 }
 
-SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSplit>& splits) {
+SplitEdges split_boundary_edges(Pattern pattern, const std::vector<EdgeSplit>& splits) {
   const BoundaryEdges edges(pattern);
   const SewnAt sewn = sewn_edges(pattern);
   SplitEdges out;
-  out.pattern = pattern;
   std::vector<FlatPatch> flat(pattern.patches.size());
   std::vector<uint8_t> touched(pattern.patches.size(), 0);
   auto flat_of = [&](int32_t pi) -> FlatPatch& {
@@ -97,7 +93,7 @@ SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSp
       f.tris = p.triangles();
       f.tri_from.resize(f.tris.size());
       for (size_t t = 0; t < f.tris.size(); ++t) f.tri_from[t] = static_cast<int32_t>(t);
-      f.boundary = boundary_halfedges(f.tris);
+      f.boundary = boundary_halfedges(p);
       touched[pi] = 1;
     }
     return f;
@@ -177,7 +173,7 @@ SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSp
     if (!e->sewn) continue;
     const auto [lo, hi] = std::minmax(e->from, e->to);
     const auto [seam_index, side] = sewn.at({e->patch, lo, hi});
-    Seam& seam = out.pattern.seams[seam_index];
+    Seam& seam = pattern.seams[seam_index];
     SeamSide& mine = seam.sides[side];
     SeamSide& theirs = seam.sides[1 - side];
     // The partner edge: the other side's vertices at the same places, running b to a.
@@ -200,8 +196,9 @@ SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSp
     insert_in_side(mine, e->from, e->to, added);
     insert_in_side(theirs, partner_to, partner_from, partner_added);
   }
+  // The touched patches rebuilt from their arrays; the rest are moved on as they are.
   for (size_t pi = 0; pi < pattern.patches.size(); ++pi) {
-    const Patch& old = pattern.patches[pi];
+    Patch& old = pattern.patches[pi];
     PatchMap map;
     map.old_id = old.id;
     if (!touched[pi]) {
@@ -216,20 +213,20 @@ SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSp
       map.triangle_from = f.tri_from;
       Patch p = Patch::from_triangles(old.id, old.name, f.uv, f.tris, f.v3);
       p.part = old.part;
-      out.pattern.patches[pi] = std::move(p);
+      old = std::move(p);
     }
     out.patches.push_back(std::move(map));
   }
+  out.pattern = std::move(pattern);
   return out;
 }
 
-SewnPatch sew_patch(const Pattern& pattern, Patch patch) {
+SewnPatch sew_patch(Pattern pattern, Patch patch) {
   for (const Patch& p : pattern.patches)
     if (p.id == patch.id) throw std::invalid_argument("sew_patch: patch id " + std::to_string(patch.id) + " is taken");
   const BoundaryEdges edges(pattern);
   const int32_t n3 = pattern.num_vertices3d();
-  const auto tris = patch.triangles();
-  const auto boundary = boundary_halfedges(tris);
+  const auto boundary = boundary_halfedges(patch);
   std::unordered_map<int32_t, int32_t> next;  // along the new patch's outline
   for (const auto& [k, t] : boundary) {
     const int32_t from = static_cast<int32_t>(k >> 32), to = static_cast<int32_t>(k & 0xffffffffu);
@@ -254,7 +251,7 @@ SewnPatch sew_patch(const Pattern& pattern, Patch patch) {
   for (const auto& [from, to] : next) starts.push_back(from);
   std::sort(starts.begin(), starts.end());
   std::unordered_set<uint64_t> claimed;
-  out.pattern = pattern;
+  std::vector<Seam> seams;
   int32_t next_seam = pattern.next_seam_id;
   for (int32_t start : starts) {
     if (visited[start]) continue;
@@ -306,11 +303,13 @@ SewnPatch sew_patch(const Pattern& pattern, Patch patch) {
         seam.sides[1].vertices.push_back(j < end ? partner[k]->to : partner[(k + m - 1) % m]->from);
       }
       out.seams.push_back(seam.id);
-      out.pattern.seams.push_back(std::move(seam));
+      seams.push_back(std::move(seam));
     }
   }
+  out.pattern = std::move(pattern);
+  for (Seam& seam : seams) out.pattern.seams.push_back(std::move(seam));
   out.pattern.next_seam_id = next_seam;
-  out.pattern.next_patch_id = std::max(pattern.next_patch_id, patch.id + 1);
+  out.pattern.next_patch_id = std::max(out.pattern.next_patch_id, patch.id + 1);
   out.pattern.patches.push_back(std::move(patch));
   return out;
 }

@@ -8,7 +8,9 @@
 //           ──sew_patch──> a new patch whose outline vertices are 3D vertices of those edges, sewn to them
 //
 // Each returns the new pattern and maps from its elements to the old ones (patch_map.hpp); neither moves a
-// (u, v) that was there, so what a step does not touch keeps its place bit for bit.
+// (u, v) that was there, so what a step does not touch keeps its place bit for bit. Each takes the pattern
+// by value: a caller done with the old one moves it in, and the patches a step does not touch are moved
+// on, not copied.
 #include <array>
 #include <cstdint>
 #include <unordered_map>
@@ -58,7 +60,7 @@ struct SplitEdges {
 // entering both seam sides between its ends, so every seam stays paired. Throws std::invalid_argument
 // for an edge that is not on the boundary, a fraction outside (0, 1) or not ascending, or an edge given
 // twice.
-SplitEdges split_boundary_edges(const Pattern& pattern, const std::vector<EdgeSplit>& splits);
+SplitEdges split_boundary_edges(Pattern pattern, const std::vector<EdgeSplit>& splits);
 
 struct SewnPatch {
   Pattern pattern;                     // the old patches (unchanged, same order), the new one last
@@ -72,6 +74,6 @@ struct SewnPatch {
 // the pattern running the other way, from q's 3D vertex to p's (both pieces seen from outside). One seam
 // per run of the outline along one patch, a run all round split in two at its middle so that each seam
 // is an open run; side 0 on the new patch. Throws std::invalid_argument when the patch does not fit so.
-SewnPatch sew_patch(const Pattern& pattern, Patch patch);
+SewnPatch sew_patch(Pattern pattern, Patch patch);
 
 }  // namespace plushie

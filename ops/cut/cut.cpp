@@ -214,7 +214,7 @@ void CutOperation::construct(Model& model) {
     }
     for (int32_t id : ids) rim_.push_back(id);
   }
-  SplitEdges split = split_boundary_edges(cut.pattern, splits);
+  SplitEdges split = split_boundary_edges(std::move(cut.pattern), splits);
   for (size_t j = 0; j < split_vertex.size(); ++j) {
     caps[split_vertex[j].first].v3[split_vertex[j].second] = n3_body + static_cast<int32_t>(j);
     const double t = split.edge_t[j];
@@ -229,9 +229,9 @@ void CutOperation::construct(Model& model) {
     Patch patch = Patch::from_triangles(pattern.next_patch_id, "cut-" + std::to_string(l + 1), cap.pm.vertices,
                                         cap.pm.triangles, cap.v3);
     patch.part = pattern.patches.empty() ? "body" : pattern.patches.front().part;
-    SewnPatch sewn = sew_patch(pattern, std::move(patch));
     if (static_cast<size_t>(pattern.num_vertices3d()) != world.size())
       throw std::logic_error("cut: the sewn cap's 3D vertices do not follow the body's");
+    SewnPatch sewn = sew_patch(std::move(pattern), std::move(patch));
     // Its inner points: new 3D vertices on the swept surface, where the unrolled section puts them.
     Eigen::Vector2d c_sized(0, 0), c_unrolled(0, 0);
     for (size_t k = 0; k < n; ++k) {
