@@ -4,6 +4,7 @@
 set(PLUSHIE_OPERATIONS
   create
   cut
+  part
 )
 
 foreach(op IN LISTS PLUSHIE_OPERATIONS)

@@ -47,6 +47,27 @@ void Model::compile() {
   mesh.seam.assign(mesh.num_edges(), 0);
   for (int32_t e = 0; e < mesh.num_edges(); ++e) mesh.seam[e] = rest_count_[e] >= 2.0f;
   update_rest_lengths();
+  for (const Attachment& a : attachments)
+    if (a.vertex >= 0 && a.vertex < mesh.num_vertices()) mesh.pinned[a.vertex] = 1;
+}
+
+double Model::follow_attachments() {
+  double moved = 0.0;
+  const int32_t nv = mesh.num_vertices();
+  for (const Attachment& a : attachments) {
+    if (a.vertex < 0 || a.vertex >= nv) continue;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    bool ok = true;
+    for (int c = 0; c < 3; ++c) {
+      if (a.on[c] < 0 || a.on[c] >= nv) ok = false;
+      else p += a.weights[c] * world(a.on[c]);
+    }
+    if (!ok) continue;
+    moved = std::max(moved, (p - world(a.vertex)).norm());
+    set_world(a.vertex, p);
+    mesh.pinned[a.vertex] = 1;
+  }
+  return moved;
 }
 
 void Model::update_rest_lengths() {

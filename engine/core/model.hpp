@@ -8,6 +8,7 @@
 //                                    +---- op.fit (reshape 2D) <-- simulate ----+
 //                                          update_rest_lengths()
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,6 +17,18 @@
 #include "engine/core/sim_mesh.hpp"
 
 namespace plushie {
+
+// A thin part's base vertex held on the body's surface (docs/ops/part.md): 3D vertex `vertex` sits where
+// the body triangle through the 3D vertices `on` has barycentric `weights`, re-read whenever the body
+// moves (Model::follow_attachments), so the part follows the body through every later operation. The
+// triangle is named by its vertices, not its face index, so an edit that renumbers faces keeps it; an
+// edit that renumbers vertices maps them.
+struct Attachment {
+  int32_t vertex = -1;
+  std::array<int32_t, 3> on{-1, -1, -1};
+  Eigen::Vector3d weights{1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0};
+  std::string part;  // the part's name (Patch::part of its pieces)
+};
 
 class Model {
  public:
@@ -36,6 +49,12 @@ class Model {
     mesh.y[v] = static_cast<float>(local.y());
     mesh.z[v] = static_cast<float>(local.z());
   }
+
+  // Thin parts' base vertices held on the body (pinned in the mesh: compile() pins them).
+  std::vector<Attachment> attachments;
+  // Moves every attached vertex to its body point as the body is now, and pins it; returns the largest
+  // move (cm). The runner calls it at each equilibrium until the parts stop moving.
+  double follow_attachments();
 
   // Rebuilds the 3D topology from the pattern. mesh.x/y/z must already hold one position per 3D vertex
   // (pattern.num_vertices3d()); rest lengths are taken from the pattern.

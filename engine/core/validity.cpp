@@ -182,6 +182,20 @@ std::string Model::validity_problem() const {
   }
   for (size_t v = 0; v < mesh.x.size(); ++v)
     if (mesh.vf_offset[v + 1] <= mesh.vf_offset[v]) return "3D vertex " + std::to_string(v) + " is on no face";
+  // Attachments: a pinned vertex held on a triangle of the mesh (not its own part's), by weights that
+  // sum to one.
+  for (size_t k = 0; k < attachments.size(); ++k) {
+    const Attachment& a = attachments[k];
+    const std::string what = "attachment " + std::to_string(k) + " (" + a.part + ")";
+    if (a.vertex < 0 || a.vertex >= n3) return what + " holds no 3D vertex";
+    if (mesh.pinned.empty() || !mesh.pinned[a.vertex]) return what + ": its vertex is not pinned";
+    for (int32_t v : a.on)
+      if (v < 0 || v >= n3 || v == a.vertex) return what + " is held on no triangle of the mesh";
+    if (mesh.find_edge(a.on[0], a.on[1]) < 0 || mesh.find_edge(a.on[1], a.on[2]) < 0 || mesh.find_edge(a.on[2], a.on[0]) < 0)
+      return what + " is held on three vertices that are no triangle of the mesh";
+    if (!a.weights.allFinite() || std::abs(a.weights.sum() - 1.0) > 1e-6 || a.weights.minCoeff() < -1e-9)
+      return what + " has weights that are not barycentric";
+  }
   // The two faces of an edge run along it in opposite directions: the surface is oriented (every patch
   // read counter-clockwise from the fabric's outside).
   for (size_t e = 0; e < ne; ++e) {

@@ -99,6 +99,8 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     return options.solver == SolverKind::Admm ? std::max(1, options.chunk_cycles / 10) : options.chunk_cycles;
   };
   int64_t cycles_before_reset = 0;  // cycles of the equilibria before the solver's last reset
+  constexpr int kFollowRounds = 8;  // the most times one equilibrium re-reads the attachments
+  int follow_rounds = 0;
   auto last_log = t0;
   // One chunk of solver iterations and what follows each: the cancel check, the progress, a line for
   // the log every few seconds (a long equilibrium does not leave a user in silence), the observer.
@@ -123,9 +125,24 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
     if (failure) return;
     try {
       run_chunk();
+      if (progress.at_equilibrium && !work.attachments.empty() && follow_rounds < kFollowRounds) {
+        // Thin parts are held on the body by pins: once the body has moved (a cut, a pull), the pins go
+        // where their body points are now and the parts settle again, until they stop moving.
+        const double follow_tolerance = 0.01 * (work.edge_length > 0 ? work.edge_length : work.mesh.mean_rest_length());
+        if (work.follow_attachments() > follow_tolerance) {
+          ++follow_rounds;
+          cycles_before_reset += solver.status().cycles;
+          solver.reset(work.mesh, true);
+          progress.at_equilibrium = false;
+        }
+      }
       Baton::pass();
-      if (progress.at_equilibrium) std::get<1>(out).try_put(s);
-      else std::get<0>(out).try_put(s);
+      if (progress.at_equilibrium) {
+        follow_rounds = 0;
+        std::get<1>(out).try_put(s);
+      } else {
+        std::get<0>(out).try_put(s);
+      }
     } catch (...) {
       failure = std::current_exception();
     }

@@ -40,9 +40,12 @@ TwoSided make_two_sided(const PlanarMesh& pm, int32_t front_id, int32_t back_id)
   return s;
 }
 
-void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
-                       const std::vector<Eigen::Vector3d>& world, std::array<int32_t, 2> seam_ids) {
-  const std::vector<int32_t>& rim = sides.rim;
+namespace {
+
+// The rim split into two seams at its highest and lowest points in v, so each is an open run; back
+// vertex i sews to front vertex i.
+std::array<Seam, 2> rim_seams(const std::vector<int32_t>& rim, const std::vector<Eigen::Vector2d>& uv, int32_t front_id,
+                              int32_t back_id, std::array<int32_t, 2> seam_ids) {
   size_t top = 0, bottom = 0;
   for (size_t k = 0; k < rim.size(); ++k) {
     if (uv[rim[k]].y() > uv[rim[top]].y()) top = k;
@@ -57,6 +60,42 @@ void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Ve
     }
     return r;
   };
+  std::array<Seam, 2> out;
+  int which = 0;
+  for (auto [from, to] : {std::pair{top, bottom}, std::pair{bottom, top}}) {
+    Seam& s = out[which];
+    s.id = seam_ids[which++];
+    s.kind = SeamKind::Seam;
+    s.sides[0] = {front_id, run(from, to)};
+    s.sides[1] = {back_id, run(from, to)};
+  }
+  return out;
+}
+
+}  // namespace
+
+void append_two_sided(Pattern& pattern, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
+                      std::array<int32_t, 2> seam_ids) {
+  const int32_t offset = pattern.num_vertices3d();
+  for (const Patch& p : pattern.patches)
+    if (p.id == sides.front.id || p.id == sides.back.id)
+      throw std::logic_error("append_two_sided: patch id " + std::to_string(p.id) + " is taken");
+  for (const Seam& s : pattern.seams)
+    if (s.id == seam_ids[0] || s.id == seam_ids[1])
+      throw std::logic_error("append_two_sided: seam id " + std::to_string(s.id) + " is taken");
+  for (int32_t i = 0; i < sides.front.num_vertices(); ++i) {
+    sides.front.set_vertex3d(i, sides.front.vertex3d(i) + offset);
+    sides.back.set_vertex3d(i, sides.back.vertex3d(i) + offset);
+  }
+  for (Seam& s : rim_seams(sides.rim, uv, sides.front.id, sides.back.id, seam_ids)) pattern.seams.push_back(std::move(s));
+  pattern.next_patch_id = std::max({pattern.next_patch_id, sides.front.id + 1, sides.back.id + 1});
+  pattern.next_seam_id = std::max({pattern.next_seam_id, seam_ids[0] + 1, seam_ids[1] + 1});
+  pattern.patches.push_back(std::move(sides.front));
+  pattern.patches.push_back(std::move(sides.back));
+}
+
+void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
+                       const std::vector<Eigen::Vector3d>& world, std::array<int32_t, 2> seam_ids) {
   Pattern& pattern = model.pattern;
   const int32_t front_id = sides.front.id, back_id = sides.back.id;
   for (const Patch& p : pattern.patches)
@@ -65,15 +104,7 @@ void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Ve
                              " besides the pillow's own");
   std::erase_if(pattern.seams, [&](const Seam& s) { return s.id == seam_ids[0] || s.id == seam_ids[1]; });
   std::erase_if(pattern.patches, [&](const Patch& p) { return p.id == front_id || p.id == back_id; });
-  int which = 0;
-  for (auto [from, to] : {std::pair{top, bottom}, std::pair{bottom, top}}) {
-    Seam s;
-    s.id = seam_ids[which++];
-    s.kind = SeamKind::Seam;
-    s.sides[0] = {front_id, run(from, to)};
-    s.sides[1] = {back_id, run(from, to)};  // back vertex i sews to front vertex i
-    pattern.seams.push_back(std::move(s));
-  }
+  for (Seam& s : rim_seams(sides.rim, uv, front_id, back_id, seam_ids)) pattern.seams.push_back(std::move(s));
   pattern.patches.push_back(std::move(sides.front));
   pattern.patches.push_back(std::move(sides.back));
 

@@ -43,6 +43,13 @@ TwoSided make_two_sided(const PlanarMesh& pm, int32_t front_id, int32_t back_id)
 void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
                        const std::vector<Eigen::Vector3d>& world, std::array<int32_t, 2> seam_ids);
 
+// Adds the two patches to a pattern that holds others (a thin part's pocket beside the body): their 3D
+// ids moved past the pattern's, the rim sewn by two seams as install_two_sided sews it, next ids advanced.
+// The caller appends the new 3D positions (front vertices, then the back's inner ones). std::logic_error
+// for a patch or seam id in use.
+void append_two_sided(Pattern& pattern, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
+                      std::array<int32_t, 2> seam_ids);
+
 // A flat pillow: the outline (CCW, view-plane cm) resampled and meshed at edge_length, both sides in the
 // plane through the world origin facing the view, with rest lengths from the pattern; patch ids 0 and 1,
 // seam ids 1 and 2. The model's origin is the outline's centre. For tests and benchmarks.

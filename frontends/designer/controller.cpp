@@ -72,6 +72,8 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
     pts.push_back({xy.x(), xy.y()});
   }
   nlohmann::json op = {{"op", gesture_name(g.kind)}, {"stroke", pts}};
+  // A part is offered as a thin one: fat parts are not built yet (docs/ops/part.md).
+  if (g.kind == GestureKind::Part) op["kind"] = "thin";
   if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
     op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
   session_.submit(std::move(op));

@@ -308,16 +308,27 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   REQUIRE(doc.state().design.ops.size() == 2);
   CHECK(doc.state().design.ops[1]["op"] == "cut");
   CHECK(doc.model().pattern.patches.size() == 3);
-  // A part has no operation yet: said, not faked.
-  ctl.finish_stroke(line({380, 300}, {420, 310}, 10));
+  // A stroke from the top of the model out and back onto it is a part: a thin one, its own pocket.
+  std::vector<Eigen::Vector2d> ear = line({370, 215}, {375, 150}, 12);
+  for (const auto& p : line({380, 145}, {420, 145}, 8)) ear.push_back(p);
+  for (const auto& p : line({425, 150}, {430, 215}, 12)) ear.push_back(p);
+  ctl.finish_stroke(ear);
   CHECK(ctl.last_gesture == GestureKind::Part);
-  CHECK(ctl.status().find("not available") != std::string::npos);
-  CHECK_FALSE(session.busy());
+  CHECK(session.busy());
+  session.wait_idle();
+  session.poll();
+  REQUIRE(doc.state().design.ops.size() == 3);
+  CHECK(doc.state().design.ops[2]["kind"] == "thin");
+  CHECK(doc.model().pattern.patches.size() == 5);
+  CHECK_FALSE(doc.model().attachments.empty());
 
   InputEvent undo;
   undo.type = InputEvent::Type::Key;
   undo.key = 'Z';
   undo.mods = kModCtrl;
+  ctl.handle(undo);  // the part
+  CHECK(doc.state().design.ops.size() == 2);
+  CHECK(doc.model().attachments.empty());
   ctl.handle(undo);  // the cut
   CHECK(doc.state().design.ops.size() == 1);
   CHECK(doc.model().pattern.patches.size() == 2);
