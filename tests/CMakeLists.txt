@@ -23,6 +23,7 @@ add_executable(plushie_tests
   engine/design.cpp
   ops/create.cpp
   ops/cut.cpp
+  ops/part.cpp
   print/print.cpp
   cli/cli.cpp
   designer/designer.cpp

@@ -39,6 +39,37 @@ std::string place(const Eigen::Vector2d& p) {
 
 }  // namespace
 
+std::vector<Attachment> CutOperation::keep_or_remove_thin_parts(const Model& model, std::vector<double>& sides) const {
+  // A thin part is held on the body along its base (docs/ops/part.md): a cut that takes the whole base
+  // takes the part with it, one that keeps the whole base keeps the part whole (it is not cut: it hangs
+  // on the body, not in it), and one through the base is refused.
+  std::map<std::string, std::vector<const Attachment*>> by_part;
+  for (const Attachment& a : model.attachments) by_part[a.part].push_back(&a);
+  std::vector<Attachment> kept;
+  for (const auto& [part, held] : by_part) {
+    int on_kept = 0, on_removed = 0;
+    Eigen::Vector3d crossed_at = Eigen::Vector3d::Zero();
+    for (const Attachment* a : held) {
+      int plus = 0;
+      for (int32_t v : a->on) plus += sides[v] > 0;
+      if (plus == 3) ++on_kept;
+      else if (plus == 0) ++on_removed;
+      else crossed_at = model.world(a->vertex);
+    }
+    if (on_kept + on_removed < static_cast<int>(held.size()) || (on_kept > 0 && on_removed > 0))
+      throw InputError("the cut stroke crosses the base of the thin part \"" + params::printable_name(part) + "\"" +
+                       (on_kept + on_removed < static_cast<int>(held.size()) ? " near " + place(view_.to_view(crossed_at).head<2>()) : "") +
+                       "; cut beside it, or across all of its base to take it off");
+    const double sign = on_kept > 0 ? 1.0 : -1.0;
+    for (const Patch& p : model.pattern.patches)
+      if (p.part == part)
+        for (int32_t i = 0; i < p.num_vertices(); ++i) sides[p.vertex3d(i)] = sign * std::abs(sides[p.vertex3d(i)]);
+    if (on_kept > 0)
+      for (const Attachment* a : held) kept.push_back(*a);
+  }
+  return kept;
+}
+
 CutOperation::CutOperation(Polyline2 stroke, View view) : view_(view) {
   for (const auto& p : stroke)
     if (!p.allFinite()) throw InputError("the cut stroke has a point that is not a finite number");
@@ -69,7 +100,8 @@ void CutOperation::construct(Model& model) {
   // are no thinner than that: slivers' short edges are where the stretch limit holds worst (at 5% of an
   // edge, 7% stretch on a 0.06 cm edge of a cut at 8k vertices). The cut then wanders by up to a quarter
   // edge about the stroke.
-  const std::vector<double> sides = sweep_sides(model, view_, stroke_, 0.25 * edge);
+  std::vector<double> sides = sweep_sides(model, view_, stroke_, 0.25 * edge);
+  const std::vector<Attachment> attached = keep_or_remove_thin_parts(model, sides);
   const std::vector<SweepLoop> loops = sweep_loops(model, view_, stroke_, sides);
   if (loops.empty()) throw InputError("the cut stroke does not cross the model: it removes nothing or everything");
   for (const SweepLoop& loop : loops)
@@ -77,6 +109,9 @@ void CutOperation::construct(Model& model) {
   PatternCut cut = cut_pattern(model.pattern, sides);
   const int32_t n3_body = cut.pattern.num_vertices3d();
 
+  std::vector<int32_t> new_vertex(static_cast<size_t>(model.mesh.num_vertices()), -1);  // old 3D vertex -> new, -1 removed
+  for (int32_t v = 0; v < n3_body; ++v)
+    if (cut.vertex3d_from[v] >= 0) new_vertex[cut.vertex3d_from[v]] = v;
   // Old 3D edge -> the new 3D vertex where the cut crosses it.
   std::map<std::pair<int32_t, int32_t>, int32_t> crossing_id;
   for (int32_t v = 0; v < n3_body; ++v)
@@ -98,6 +133,8 @@ void CutOperation::construct(Model& model) {
       }
     for (const SweepLoop& loop : loops)
       for (const SweepCrossing& c : loop.crossings) uf.join(new_id(loop.crossings.front()), new_id(c));
+    for (const Attachment& a : attached)  // a thin part is held to the body
+      for (int32_t v : a.on) uf.join(new_vertex[a.vertex], new_vertex[v]);
     std::vector<uint8_t> root(static_cast<size_t>(n3_body), 0);
     int pieces = 0;
     for (int32_t v = 0; v < n3_body; ++v)
@@ -267,6 +304,12 @@ void CutOperation::construct(Model& model) {
     for (int32_t t : split.patches[pi].triangle_from) origin.push_back(start + cut.patches[pi].triangle_from[t]);
   }
   model.pattern = std::move(pattern);
+  model.attachments.clear();
+  for (Attachment a : attached) {
+    a.vertex = new_vertex[a.vertex];
+    for (int32_t& v : a.on) v = new_vertex[v];
+    model.attachments.push_back(std::move(a));
+  }
   const Eigen::Vector3d o = model.origin;
   std::vector<float> stress = std::move(model.mesh.face_stress);  // the old faces', read through face_origin
   model.mesh = SimMesh{};

@@ -27,6 +27,9 @@ class CutOperation final : public Operation {
   FitStatus fit(Model& model) override;
 
  private:
+  // Thin parts follow their base (docs/ops/part.md): each part's vertices take its base's side, a base
+  // the stroke crosses is refused. Returns the attachments of the parts that stay (old 3D ids).
+  std::vector<Attachment> keep_or_remove_thin_parts(const Model& model, std::vector<double>& sides) const;
   // Sets up the fit once the cut model is compiled (caps: the patches from first_cap_id on).
   void prepare_fit(Model& model, int32_t first_cap_id);
   // The rim's view-plane distances to the stroke: mean and largest (the report's fit error).

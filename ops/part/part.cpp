@@ -281,9 +281,17 @@ void PartOperation::construct_thin(Model& model) {
 }
 
 FitStatus PartOperation::fit(Model& model) {
+  // Converged when the fitter is, or when it stopped with the silhouette within 2% of the stroke's size
+  // of it on average and 5% everywhere (docs/ops/part.md).
   FitStatus st = fitter_->step(model);
-  if (st.done && !st.converged && st.error_mean < 0.02 * size_)
-    st.note = "the part's silhouette stays up to " + cm(st.error_max) + " from its stroke (" + st.note + ")";
+  if (st.done && !st.converged) {
+    if (st.error_mean < 0.02 * size_ && st.error_max < 0.05 * size_) {
+      st.converged = true;
+      st.note.clear();
+    } else {
+      st.note = "the part's silhouette stays up to " + cm(st.error_max) + " from its stroke (" + st.note + ")";
+    }
+  }
   return st;
 }
 

@@ -1,0 +1,244 @@
+// The part operation on hand-drawn strokes: thin parts on the front and on the top of a body, their base
+// held on the body's surface through a later cut, their silhouette on the stroke; the cut's rules for
+// thin parts; what it refuses.
+#include "ops/part/part.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "engine/core/error.hpp"
+#include "engine/op/runner.hpp"
+#include "ops/create/create.hpp"
+#include "ops/cut/cut.hpp"
+#include "support/fixtures.hpp"
+#include "support/hand_drawn.hpp"
+
+using namespace plushie;
+
+namespace {
+
+// An arch from a to b as a hand draws it: rising `height` across the line between them, uneven spacing,
+// a wandering hand (0.5% of its length), a small hook at its start.
+Polyline2 hand_arch(Eigen::Vector2d a, Eigen::Vector2d b, double height, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.4, 1.6);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Eigen::Vector2d d = b - a;
+  const Eigen::Vector2d up(-d.y() / d.norm(), d.x() / d.norm());
+  const double wander = 0.005 * (d.norm() + 2.0 * height);
+  Polyline2 pts;
+  for (double t = 0.0; t < 1.0; t += 0.02 * uni(rng)) {
+    const double rise = height * std::pow(std::sin(3.14159265 * t), 0.7);
+    const double bulge = 0.15 * d.norm() * std::sin(6.2831853 * t) * std::sin(3.14159265 * t);  // wider above the base
+    pts.push_back(a + t * d - bulge * d.normalized() + rise * up + wander * normal(rng) * up);
+  }
+  pts.push_back(b);
+  return pts;
+}
+
+Model created(const std::string& shape, double vertices = 0.0) {
+  const auto shapes = test::hand_drawn_shapes();
+  const auto it = std::find_if(shapes.begin(), shapes.end(), [&](const auto& s) { return s.name == shape; });
+  const Polyline2 stroke = test::hand_drawn(*it);
+  Model m;
+  if (vertices > 0) m.edge_length = test::edge_length_for(stroke, vertices);
+  ops::CreateOperation op(stroke, View{});
+  REQUIRE(run_operation(m, op, {}).converged);
+  return m;
+}
+
+void check_outputs(const Model& m) {
+  CHECK(m.validity_problem() == "");
+  CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
+  CHECK(m.pattern.max_seam_mismatch() <= 0.01);
+  CHECK(m.mesh.volume() > 0);
+}
+
+// Every attached vertex sits on its body triangle, which is a triangle of the body's patches.
+void check_attached(const Model& m, const std::string& part) {
+  std::set<std::array<int32_t, 3>> body_faces;
+  for (const Patch& p : m.pattern.patches)
+    if (p.part != part)
+      for (const auto& t : p.triangles()) {
+        std::array<int32_t, 3> f{p.vertex3d(t[0]), p.vertex3d(t[1]), p.vertex3d(t[2])};
+        std::sort(f.begin(), f.end());
+        body_faces.insert(f);
+      }
+  int held = 0;
+  for (const Attachment& a : m.attachments) {
+    if (a.part != part) continue;
+    ++held;
+    std::array<int32_t, 3> f = a.on;
+    std::sort(f.begin(), f.end());
+    CHECK(body_faces.count(f) == 1);
+    Eigen::Vector3d on = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) on += a.weights[c] * m.world(a.on[c]);
+    CHECK((on - m.world(a.vertex)).norm() < 1e-4);
+    CHECK(m.mesh.pinned[a.vertex] == 1);
+  }
+  CHECK(held >= 3);
+}
+
+// The part's silhouette in the view: its front patch's outline without the base, against the stroke.
+std::pair<double, double> silhouette_gap(const Model& m, const std::string& part, const Polyline2& stroke, const View& view) {
+  std::set<int32_t> base;
+  for (const Attachment& a : m.attachments)
+    if (a.part == part) base.insert(a.vertex);
+  const PolygonDistance curve(stroke, false);
+  double sum = 0.0, largest = 0.0;
+  int n = 0;
+  for (const Patch& p : m.pattern.patches) {
+    if (p.part != part || p.name != part + "-front") continue;
+    const auto loops = p.boundary_loops();
+    for (int32_t v : loops.front()) {
+      if (base.count(p.vertex3d(v))) continue;
+      const double d = curve.distance(view.to_view(m.world(p.vertex3d(v))).head<2>());
+      sum += d;
+      largest = std::max(largest, d);
+      ++n;
+    }
+  }
+  REQUIRE(n > 0);
+  return {sum / n, largest};
+}
+
+}  // namespace
+
+TEST_CASE("a thin part on the front of a hand-drawn body: a pocket held on the body, its silhouette on the stroke") {
+  for (double vertices : {0.0, 8000.0}) {
+    CAPTURE(vertices);
+    Model m = created("circle", vertices);
+    const size_t body_patches = m.pattern.patches.size();
+    const int32_t body_vertices = m.mesh.num_vertices();
+    const Polyline2 stroke = hand_arch({-2.2, 3.6}, {2.2, 3.8}, 5.5, 11);
+    const double size = bounding_box(stroke).diagonal().norm();
+    ops::PartOperation part(stroke, View{}, ops::PartKind::Thin, "ear");
+    const OpReport report = run_operation(m, part, {});
+    CAPTURE(report.note);
+    check_outputs(m);
+    CHECK(report.converged);
+    REQUIRE(m.pattern.patches.size() == body_patches + 2);
+    const Patch& front = m.pattern.patches[body_patches];
+    CHECK(front.part == "ear");
+    CHECK(front.name == "ear-front");
+    CHECK(m.pattern.patches.back().name == "ear-back");
+    check_attached(m, "ear");
+    // The body is as it was: its vertices only, not held, the part's after them.
+    for (const Attachment& a : m.attachments) CHECK(a.vertex >= body_vertices);
+    // The silhouette lies on the stroke: within 2% of the stroke's size on average.
+    const auto [mean, largest] = silhouette_gap(m, "ear", stroke, View{});
+    MESSAGE("ear silhouette to stroke: mean " << mean << " cm, max " << largest << " cm, size " << size);
+    CHECK(mean < 0.02 * size);
+    CHECK(largest < 0.06 * size);
+    // The base's pattern length is the body line's: the pins do not stretch it.
+    double pattern_base = 0.0, body_base = 0.0;
+    std::vector<int32_t> base;
+    const auto loops = front.boundary_loops();
+    std::set<int32_t> held;
+    for (const Attachment& a : m.attachments) held.insert(a.vertex);
+    const auto& loop = loops.front();
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const int32_t a = loop[k], b = loop[(k + 1) % loop.size()];
+      if (held.count(front.vertex3d(a)) && held.count(front.vertex3d(b))) {
+        pattern_base += (front.uv(b) - front.uv(a)).norm();
+        body_base += (m.world(front.vertex3d(b)) - m.world(front.vertex3d(a))).norm();
+      }
+    }
+    CHECK(body_base <= pattern_base * 1.03);
+    CHECK(body_base > 0.9 * pattern_base);
+  }
+}
+
+TEST_CASE("a thin part drawn from above on the top of a body sticks out where the stroke says") {
+  Model m = created("ellipse");
+  View top;
+  top.pitch_deg = -90.0;  // looking down: view x is world x, view y is world -z
+  // The top seen from above is a narrow band; a tail from the middle of it out to the back (view +y).
+  const Polyline2 stroke = hand_arch({-1.0, -0.4}, {1.0, -0.4}, 6.0, 5);
+  ops::PartOperation part(stroke, top, ops::PartKind::Thin, "tail");
+  const OpReport report = run_operation(m, part, {});
+  CAPTURE(report.note);
+  check_outputs(m);
+  CHECK(report.converged);
+  check_attached(m, "tail");
+  const double size = bounding_box(stroke).diagonal().norm();
+  const auto [mean, largest] = silhouette_gap(m, "tail", stroke, top);
+  MESSAGE("tail silhouette to stroke: mean " << mean << " cm, max " << largest << " cm");
+  CHECK(mean < 0.02 * size);
+  // It points to the back: its far end is well behind the body.
+  double zmin = INFINITY;
+  for (const Patch& p : m.pattern.patches)
+    if (p.part == "tail")
+      for (int32_t i = 0; i < p.num_vertices(); ++i) zmin = std::min(zmin, m.world(p.vertex3d(i)).z());
+  CHECK(zmin < -4.0);
+}
+
+TEST_CASE("a thin part follows the body through a later cut, a cut takes it with its whole base or refuses its base") {
+  Model m = created("circle");
+  const Polyline2 stroke = hand_arch({-2.0, 3.8}, {2.0, 3.8}, 5.0, 3);
+  ops::PartOperation part(stroke, View{}, ops::PartKind::Thin, "ear");
+  REQUIRE(run_operation(m, part, {}).converged);
+  const Model with_ear = m;
+  {
+    // A flat bottom: the body changes shape, the ear's base is re-read on it.
+    ops::CutOperation cut({{-12.0, -3.0}, {12.0, -3.5}}, View{});
+    const OpReport report = run_operation(m, cut, {});
+    check_outputs(m);
+    CHECK(report.converged);
+    check_attached(m, "ear");
+    CHECK(m.attachments.size() == with_ear.attachments.size());
+    int ear_patches = 0;
+    for (const Patch& p : m.pattern.patches) ear_patches += p.part == "ear";
+    CHECK(ear_patches == 2);
+  }
+  {
+    // A cut through the base is refused, the model left as it was.
+    Model copy = with_ear;
+    ops::CutOperation cut({{0.3, 12.0}, {0.3, -12.0}}, View{});
+    CHECK_THROWS_WITH_AS(run_operation(copy, cut, {}), doctest::Contains("crosses the base of the thin part \"ear\""), InputError);
+    CHECK(copy.mesh.x == with_ear.mesh.x);
+    CHECK(copy.attachments.size() == with_ear.attachments.size());
+  }
+  {
+    // A cut that takes the top of the head, base and all, takes the ear with it.
+    Model copy = with_ear;
+    ops::CutOperation cut({{12.0, 2.5}, {-12.0, 2.5}}, View{});  // leftwards: what lies above is removed
+    const OpReport report = run_operation(copy, cut, {});
+    check_outputs(copy);
+    CHECK(report.converged);
+    CHECK(copy.attachments.empty());
+    for (const Patch& p : copy.pattern.patches) CHECK(p.part != "ear");
+  }
+}
+
+TEST_CASE("part refuses ends off the model, ends too close, a folded stroke, a name in use, and leaves the model as it was") {
+  Model m = created("circle");
+  const auto before = m.mesh.x;
+  auto refuses = [&](Polyline2 stroke, const std::string& name, const char* says) {
+    CAPTURE(says);
+    ops::PartOperation part(std::move(stroke), View{}, ops::PartKind::Thin, name);
+    CHECK_THROWS_WITH_AS(run_operation(m, part, {}), doctest::Contains(says), InputError);
+    CHECK(m.mesh.x == before);
+  };
+  refuses({{-2, 3.6}, {-1, 12}, {1, 12}, {20, 20}}, "", "ends off the model");
+  refuses({{-20, 20}, {-1, 12}, {1, 12}, {2, 3.6}}, "", "starts off the model");
+  refuses({{0, 3.6}, {0, 12}, {0.05, 3.6}}, "", "too close for a base");
+  // Out past the base line and back: the outline would cross its own base.
+  refuses({{-2, 3.6}, {-1, 12}, {3, 8}, {0, 2}, {2, 3.6}}, "", "folds back over its own base line");
+  CHECK_THROWS_WITH_AS(ops::PartOperation({{0, 0}, {1, 2}, {0, 2}, {1, 0}}, View{}, ops::PartKind::Thin),
+                       doctest::Contains("crosses itself"), InputError);
+  ops::PartOperation first(hand_arch({-2.0, 3.8}, {2.0, 3.8}, 4.0, 1), View{}, ops::PartKind::Thin, "ear");
+  REQUIRE(run_operation(m, first, {}).converged);
+  const auto with_ear = m.mesh.x;
+  ops::PartOperation second(hand_arch({-4.0, 1.0}, {-3.0, 3.0}, 4.0, 2), View{}, ops::PartKind::Thin, "ear");
+  CHECK_THROWS_WITH_AS(run_operation(m, second, {}), doctest::Contains("has a part named \"ear\""), InputError);
+  CHECK(m.mesh.x == with_ear);
+  // Without a name, a part is part-N.
+  ops::PartOperation unnamed(hand_arch({-4.6, 1.0}, {-3.4, 3.2}, 4.0, 2), View{}, ops::PartKind::Thin);
+  REQUIRE(run_operation(m, unnamed, {}).converged);
+  CHECK(unnamed.part_name() == "part-1");
+  check_outputs(m);
+}
