@@ -5,6 +5,7 @@ add_library(plushie_engine
   core/pattern.cpp
   core/model.cpp
   core/validity.cpp
+  core/marks.cpp
   core/cholmod_threads.cpp
   geom/polyline.cpp
   geom/laplacian.cpp

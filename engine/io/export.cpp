@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/core/marks.hpp"
 #include "engine/geom/polyline.hpp"
 
 namespace plushie {
@@ -45,6 +46,7 @@ std::string pattern_json(const Model& model) {
     nlohmann::json pj;
     pj["id"] = p.id;
     pj["name"] = p.name;
+    pj["part"] = p.part;
     auto& verts = pj["vertices"] = nlohmann::json::array();
     auto& v3 = pj["vertex3d"] = nlohmann::json::array();
     for (int32_t i = 0; i < p.num_vertices(); ++i) {
@@ -63,6 +65,12 @@ std::string pattern_json(const Model& model) {
     sj["kind"] = s.kind == SeamKind::Dart ? "dart" : "seam";
     for (const auto& side : s.sides) sj["sides"].push_back({{"patch", side.patch}, {"vertices", side.vertices}});
     j["seams"].push_back(std::move(sj));
+  }
+  j["marks"] = nlohmann::json::array();
+  for (const Mark& m : attachment_marks(model)) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& q : m.points) points.push_back({rounded(q.x()), rounded(q.y())});
+    j["marks"].push_back({{"patch", m.patch}, {"kind", m.kind}, {"part", m.part}, {"points", std::move(points)}});
   }
   return j.dump(1);
 }

@@ -70,7 +70,8 @@ Eigen::AlignedBox2d Piece::cut_box() const {
   return box;
 }
 
-std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, const PrintOptions& options) {
+std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, const PrintOptions& options,
+                                const std::vector<Mark>& marks) {
   std::vector<Piece> pieces;
   for (const auto& patch : pattern.patches) {
     if (patch.num_vertices() == 0) continue;
@@ -162,6 +163,8 @@ std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, 
       if (Piece* pc = piece_of(patch.id)) pc->dart_tips.push_back(tip);
     }
   }
+  for (const Mark& m : marks)
+    if (Piece* pc = piece_of(m.patch)) pc->marks.push_back({m.part, m.points});
   return pieces;
 }
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/marks.hpp"
 #include "engine/core/model.hpp"
 #include "engine/geom/polyline.hpp"
 
@@ -69,6 +70,10 @@ struct SewingStep {
   std::array<int32_t, 2> patches{};  // patch ids of side 0 and side 1
   double length = 0;                // cm, the mean of the two sides
   bool opening = false;             // the stuffing opening is on this seam: sewn last
+  // The base of a thin part: left open to turn and stuff the part, closed as the part is sewn on by hand
+  // along its mark on the body (after the body is stuffed and closed).
+  bool base = false;
+  std::string part;                 // the part this step closes (side 0's)
 };
 struct SewingPlan {
   std::vector<SewingStep> steps;  // in sewing order
@@ -77,12 +82,14 @@ struct SewingPlan {
   double opening_length = 0;            // cm
   int pieces = 0;
   int darts = 0;
-  double seam_length = 0;  // cm, sum of step lengths
+  double seam_length = 0;  // cm, sum of the sewn steps' lengths (not the thin parts' bases)
+  double attach_length = 0;  // cm, the thin parts' bases, sewn on by hand
   double minutes = 0;      // estimate, see estimate_minutes
 };
 SewingPlan plan_sewing(const Model& model);
-// Hand sewing time: 5 + 4 per piece + 2 per dart + seam_cm / 1.5 + 15 (turn and stuff) + opening_cm / 1.0.
-double estimate_minutes(int pieces, int darts, double seam_cm, double opening_cm);
+// Hand sewing time: 5 + 4 per piece + 2 per dart + seam_cm / 1.5 + 15 (turn and stuff) + opening_cm / 1.0
+// + attach_cm / 1.0 (the thin parts sewn on by hand).
+double estimate_minutes(int pieces, int darts, double seam_cm, double opening_cm, double attach_cm = 0.0);
 // The guide as lines of at most 88 characters (its PDF page and sewing-guide.txt).
 std::vector<std::string> sewing_guide_lines(const SewingPlan& plan, const Pattern& pattern, Units units);
 std::vector<std::string> sewing_guide_lines_unwrapped(const SewingPlan& plan, const Pattern& pattern, Units units);
@@ -111,11 +118,18 @@ struct Piece {
   std::vector<SideMark> sides;
   std::vector<Eigen::Vector2d> dart_tips;
   std::vector<Polyline2> openings;  // stretches of sewing line left open for stuffing
+  struct AttachMark {
+    std::string part;
+    Polyline2 points;
+  };
+  std::vector<AttachMark> marks;    // where a thin part is sewn on by hand (engine/core/marks.hpp)
   Eigen::Vector2d label_at{0, 0};
   std::array<Eigen::Vector2d, 2> grain{};  // grain-line arrow, tail to head (along the fabric's v axis)
   Eigen::AlignedBox2d cut_box() const;
 };
-std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, const PrintOptions& options);
+// marks: the model's attachment marks (attachment_marks), drawn on the pieces they name.
+std::vector<Piece> build_pieces(const Pattern& pattern, const SewingPlan& plan, const PrintOptions& options,
+                                const std::vector<Mark>& marks = {});
 // The point inside the loops (outer first, then holes), on a 41 x 41 grid over their box, farthest from
 // the outline and with the most `room` (a further limit on the distance, cm; none when empty); nothing
 // when no point has more than `least`. Where labels and the grain line go.

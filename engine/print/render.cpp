@@ -193,6 +193,17 @@ void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const Print
     }
     P.stroke(0.05, kOpening);
   }
+  // Where a thin part is sewn on: a dotted line with bars across its ends.
+  for (const auto& m : piece.marks) {
+    P.polyline(m.points, false);
+    P.stroke(0.05, kSeamNumber, 0.12);
+    for (size_t k : {size_t(0), m.points.size() - 1}) {
+      const Eigen::Vector2d t = (m.points[k == 0 ? 1 : k] - m.points[k == 0 ? 0 : k - 1]).normalized();
+      const Eigen::Vector2d across(-t.y(), t.x());
+      P.line(m.points[k] - 0.3 * across, m.points[k] + 0.3 * across);
+    }
+    P.stroke(0.05, kSeamNumber);
+  }
   // Grain line.
   P.line(piece.grain[0], piece.grain[1]);
   arrow_head(P, piece.grain[1], piece.grain[0], 0.5);
@@ -224,6 +235,12 @@ void draw_piece(Painter& P, const Piece& piece, const Placement& pl, const Print
   for (const auto& side : piece.sides)
     if (visible(side.label_at))
       P.text(side.label_at, 0.55, std::to_string(side.seam_id), Anchor::Middle, kSeamNumber, true, "seam");
+  for (const auto& m : piece.marks) {
+    const Eigen::Vector2d mid = m.points[m.points.size() / 2];
+    const Eigen::Vector2d towards = (piece.label_at - mid).normalized();
+    if (visible(mid + 0.9 * towards))
+      P.text(mid + 0.9 * towards, 0.4, "sew " + m.part + " on here", Anchor::Middle, kSeamNumber, true, "mark");
+  }
   for (const auto& op : piece.openings) {
     const Eigen::Vector2d mid = op[op.size() / 2];
     const Eigen::Vector2d towards = (piece.label_at - mid).normalized();
@@ -393,7 +410,7 @@ PrintJob make_print_job(const Model& model, const PrintOptions& options, std::st
   job.title = std::move(title);
   job.options = options;
   job.plan = plan_sewing(model);
-  job.pieces = build_pieces(model.pattern, job.plan, options);
+  job.pieces = build_pieces(model.pattern, job.plan, options, attachment_marks(model));
   job.layout = layout_pieces(job.pieces, options);
   job.guide = sewing_guide_lines(job.plan, model.pattern, options.units);
   job.guide_json = sewing_guide_json(job.plan, model.pattern);

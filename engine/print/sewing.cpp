@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "engine/print/print.hpp"
@@ -28,11 +29,11 @@ std::string minutes_text(double minutes) {
 
 }  // namespace
 
-double estimate_minutes(int pieces, int darts, double seam_cm, double opening_cm) {
+double estimate_minutes(int pieces, int darts, double seam_cm, double opening_cm, double attach_cm) {
   // Hand sewing by a beginner: preparing the print 5 min; cutting and pinning 4 min a piece; 2 min a dart;
-  // a backstitch at 1.5 cm a minute; turning and stuffing 15 min; a ladder stitch closing the opening at
-  // 1 cm a minute.
-  return 5.0 + 4.0 * pieces + 2.0 * darts + seam_cm / 1.5 + 15.0 + opening_cm / 1.0;
+  // a backstitch at 1.5 cm a minute; turning and stuffing 15 min; a ladder stitch closing the opening, and
+  // sewing a thin part on along its mark, at 1 cm a minute.
+  return 5.0 + 4.0 * pieces + 2.0 * darts + seam_cm / 1.5 + 15.0 + opening_cm / 1.0 + attach_cm / 1.0;
 }
 
 SewingPlan plan_sewing(const Model& model) {
@@ -47,12 +48,22 @@ SewingPlan plan_sewing(const Model& model) {
   for (const auto& [name, area] : part_area)
     if (main_part.empty() || area > part_area[main_part]) main_part = name;
 
+  std::set<int32_t> attached;  // thin parts' base vertices
+  for (const Attachment& a : model.attachments) attached.insert(a.vertex);
+  auto all_attached = [&](const SeamSide& side) {
+    const Patch& p = pattern.patch(side.patch);
+    for (int32_t v : side.vertices)
+      if (!attached.count(p.vertex3d(v))) return false;
+    return !side.vertices.empty();
+  };
   std::vector<SewingStep> steps;
   for (const auto& s : pattern.seams) {
     SewingStep st;
     st.seam_id = s.id;
     st.kind = s.kind;
     st.patches = {s.sides[0].patch, s.sides[1].patch};
+    st.part = part_of(st.patches[0]);
+    st.base = s.kind == SeamKind::Seam && all_attached(s.sides[0]) && all_attached(s.sides[1]);
     st.attaches = s.kind == SeamKind::Seam && part_of(st.patches[0]) != part_of(st.patches[1]);
     st.length = 0.5 * (pattern.side_length(s.sides[0]) + pattern.side_length(s.sides[1]));
     steps.push_back(st);
@@ -72,7 +83,7 @@ SewingPlan plan_sewing(const Model& model) {
   const double want = std::clamp(0.12 * part_seams, 3.0, 12.0);
   for (const auto& s : pattern.seams) {
     const auto& st = *std::find_if(steps.begin(), steps.end(), [&](const SewingStep& x) { return x.seam_id == s.id; });
-    if (st.kind != SeamKind::Seam || st.attaches || part_of(st.patches[0]) != main_part) continue;
+    if (st.kind != SeamKind::Seam || st.attaches || st.base || part_of(st.patches[0]) != main_part) continue;
     if (st.length < 0.5 * longest || s.sides[0].vertices.size() < 3) continue;
     const Polyline2 path = side_path(pattern, s.sides[0]);
     const std::vector<double> at = cumulative_lengths(path);
@@ -105,7 +116,9 @@ SewingPlan plan_sewing(const Model& model) {
 
   // Darts first, then the seams that close each part (smaller parts first), then those that attach
   // parts, and the seam with the opening last.
+  // Thin parts' bases come after everything: each part is sewn on by hand once the body is stuffed.
   auto rank = [&](const SewingStep& st) {
+    if (st.base) return std::make_tuple(4, 0.0, st.seam_id);
     if (st.seam_id == plan.opening_seam) return std::make_tuple(3, 0.0, st.seam_id);
     if (st.kind == SeamKind::Dart) return std::make_tuple(0, 0.0, st.seam_id);
     if (st.attaches) return std::make_tuple(2, 0.0, st.seam_id);
@@ -114,11 +127,12 @@ SewingPlan plan_sewing(const Model& model) {
   std::stable_sort(steps.begin(), steps.end(), [&](const SewingStep& a, const SewingStep& b) { return rank(a) < rank(b); });
   for (auto& st : steps) {
     st.opening = st.seam_id == plan.opening_seam;
-    plan.seam_length += st.length;
+    if (st.base) plan.attach_length += st.length;
+    else plan.seam_length += st.length;
     if (st.kind == SeamKind::Dart) ++plan.darts;
   }
   plan.steps = std::move(steps);
-  plan.minutes = estimate_minutes(plan.pieces, plan.darts, plan.seam_length, plan.opening_length);
+  plan.minutes = estimate_minutes(plan.pieces, plan.darts, plan.seam_length, plan.opening_length, plan.attach_length);
   return plan;
 }
 
@@ -158,7 +172,12 @@ std::vector<std::string> sewing_guide_lines_unwrapped(const SewingPlan& plan, co
   out.push_back("   Snip the small notches; they show where the pieces meet.");
   out.push_back("3. Sew along the dashed lines, right sides of the fabric together, in this order:");
   int n = 0;
+  bool any_base = false;
   for (const auto& st : plan.steps) {
+    if (st.base) {
+      any_base = true;
+      continue;
+    }
     std::ostringstream line;
     line << "     " << ++n << ". ";
     if (st.kind == SeamKind::Dart) line << "dart " << st.seam_id << " on " << name(st.patches[0]);
@@ -168,16 +187,28 @@ std::vector<std::string> sewing_guide_lines_unwrapped(const SewingPlan& plan, co
     if (st.opening) line << "; leave the marked opening (" << format_length(plan.opening_length, units) << ") unsewn";
     out.push_back(line.str());
   }
+  int step = 4;
   if (plan.opening_seam >= 0) {
-    out.push_back("4. Turn the toy right side out through the opening and stuff it firmly.");
-    out.push_back("5. Close the opening by hand with a ladder stitch.");
+    out.push_back(std::to_string(step++) + ". Turn the toy right side out through the opening and stuff it firmly.");
+    out.push_back(std::to_string(step++) + ". Close the opening by hand with a ladder stitch.");
   } else {
-    out.push_back("4. Stuff the toy and close the last seam by hand.");
+    out.push_back(std::to_string(step++) + ". Stuff the toy and close the last seam by hand.");
+  }
+  if (any_base) {
+    out.push_back(std::to_string(step++) + ". Sew each thin part on by hand. Its base (the seam below) was left open: turn the "
+                  "part right side out through it, stuff it lightly, turn the base's allowance in, and ladder-stitch it along "
+                  "its mark (the dotted line) on the body:");
+    for (const auto& st : plan.steps)
+      if (st.base)
+        out.push_back("     - " + st.part + ": seam " + std::to_string(st.seam_id) + ", " + format_length(st.length, units));
   }
   out.push_back("");
   std::ostringstream t;
-  t << "Seams: " << format_length(plan.seam_length, units) << " in all. About " << minutes_text(plan.minutes)
-    << " by hand (5 + 4 per piece + 2 per dart + 1 min per 1.5 cm of seam + 15 to stuff + 1 min per cm of opening).";
+  t << "Seams: " << format_length(plan.seam_length, units) << " in all";
+  if (any_base) t << ", and " << format_length(plan.attach_length, units) << " of parts sewn on";
+  t << ". About " << minutes_text(plan.minutes)
+    << " by hand (5 + 4 per piece + 2 per dart + 1 min per 1.5 cm of seam + 15 to stuff + 1 min per cm of opening"
+    << (any_base ? " and of parts sewn on" : "") << ").";
   out.push_back(t.str());
   return out;
 }
@@ -196,7 +227,8 @@ std::string sewing_guide_json(const SewingPlan& plan, const Pattern& pattern) {
     j["steps"].push_back({{"order", ++n},
                           {"seam", st.seam_id},
                           {"kind", st.kind == SeamKind::Dart ? "dart" : "seam"},
-                          {"action", st.kind == SeamKind::Dart ? "dart" : st.attaches ? "attach" : "close"},
+                          {"action", st.kind == SeamKind::Dart ? "dart" : st.base ? "attach-by-hand" : st.attaches ? "attach" : "close"},
+                          {"part", st.part},
                           {"patches", {st.patches[0], st.patches[1]}},
                           {"length_cm", std::round(st.length * 100) / 100},
                           {"opening", st.opening}});
@@ -208,9 +240,10 @@ std::string sewing_guide_json(const SewingPlan& plan, const Pattern& pattern) {
   else
     j["opening"] = nullptr;
   j["seam_length_cm"] = std::round(plan.seam_length * 100) / 100;
+  j["attach_length_cm"] = std::round(plan.attach_length * 100) / 100;
   j["estimated_minutes"] = std::round(plan.minutes);
   j["estimate_formula"] =
-      "5 + 4 * pieces + 2 * darts + seam_length_cm / 1.5 + 15 + opening_cm / 1.0 (hand sewing, minutes)";
+      "5 + 4 * pieces + 2 * darts + seam_length_cm / 1.5 + 15 + opening_cm / 1.0 + attach_length_cm / 1.0 (hand sewing, minutes)";
   return j.dump(1);
 }
 

@@ -45,11 +45,17 @@ namespace {
 // The rim split into two seams at its highest and lowest points in v, so each is an open run; back
 // vertex i sews to front vertex i.
 std::array<Seam, 2> rim_seams(const std::vector<int32_t>& rim, const std::vector<Eigen::Vector2d>& uv, int32_t front_id,
-                              int32_t back_id, std::array<int32_t, 2> seam_ids) {
+                              int32_t back_id, std::array<int32_t, 2> seam_ids, std::array<int32_t, 2> split_at = {-1, -1}) {
   size_t top = 0, bottom = 0;
   for (size_t k = 0; k < rim.size(); ++k) {
     if (uv[rim[k]].y() > uv[rim[top]].y()) top = k;
     if (uv[rim[k]].y() < uv[rim[bottom]].y()) bottom = k;
+  }
+  if (split_at[0] >= 0 && split_at[1] >= 0) {
+    const auto a = std::find(rim.begin(), rim.end(), split_at[0]), b = std::find(rim.begin(), rim.end(), split_at[1]);
+    if (a == rim.end() || b == rim.end() || a == b) throw std::logic_error("append_two_sided: the rim's split points are not two rim vertices");
+    top = static_cast<size_t>(a - rim.begin());
+    bottom = static_cast<size_t>(b - rim.begin());
   }
   if (top == bottom) bottom = (top + rim.size() / 2) % rim.size();
   auto run = [&](size_t from, size_t to) {
@@ -75,7 +81,7 @@ std::array<Seam, 2> rim_seams(const std::vector<int32_t>& rim, const std::vector
 }  // namespace
 
 void append_two_sided(Pattern& pattern, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
-                      std::array<int32_t, 2> seam_ids) {
+                      std::array<int32_t, 2> seam_ids, std::array<int32_t, 2> split_at) {
   const int32_t offset = pattern.num_vertices3d();
   for (const Patch& p : pattern.patches)
     if (p.id == sides.front.id || p.id == sides.back.id)
@@ -87,7 +93,7 @@ void append_two_sided(Pattern& pattern, TwoSided sides, const std::vector<Eigen:
     sides.front.set_vertex3d(i, sides.front.vertex3d(i) + offset);
     sides.back.set_vertex3d(i, sides.back.vertex3d(i) + offset);
   }
-  for (Seam& s : rim_seams(sides.rim, uv, sides.front.id, sides.back.id, seam_ids)) pattern.seams.push_back(std::move(s));
+  for (Seam& s : rim_seams(sides.rim, uv, sides.front.id, sides.back.id, seam_ids, split_at)) pattern.seams.push_back(std::move(s));
   pattern.next_patch_id = std::max({pattern.next_patch_id, sides.front.id + 1, sides.back.id + 1});
   pattern.next_seam_id = std::max({pattern.next_seam_id, seam_ids[0] + 1, seam_ids[1] + 1});
   pattern.patches.push_back(std::move(sides.front));

@@ -44,11 +44,13 @@ void install_two_sided(Model& model, TwoSided sides, const std::vector<Eigen::Ve
                        const std::vector<Eigen::Vector3d>& world, std::array<int32_t, 2> seam_ids);
 
 // Adds the two patches to a pattern that holds others (a thin part's pocket beside the body): their 3D
-// ids moved past the pattern's, the rim sewn by two seams as install_two_sided sews it, next ids advanced.
-// The caller appends the new 3D positions (front vertices, then the back's inner ones). std::logic_error
-// for a patch or seam id in use.
+// ids moved past the pattern's, the rim sewn by two seams, next ids advanced. The seams meet at the rim's
+// highest and lowest points as install_two_sided's do, or at the two front vertices split_at (a thin
+// part's base ends: seam_ids[0] then runs from split_at[0] to split_at[1] in the rim's order). The caller
+// appends the new 3D positions (front vertices, then the back's inner ones). std::logic_error for a patch
+// or seam id in use.
 void append_two_sided(Pattern& pattern, TwoSided sides, const std::vector<Eigen::Vector2d>& uv,
-                      std::array<int32_t, 2> seam_ids);
+                      std::array<int32_t, 2> seam_ids, std::array<int32_t, 2> split_at = {-1, -1});
 
 // A flat pillow: the outline (CCW, view-plane cm) resampled and meshed at edge_length, both sides in the
 // plane through the world origin facing the view, with rest lengths from the pattern; patch ids 0 and 1,

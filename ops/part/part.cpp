@@ -211,7 +211,7 @@ void PartOperation::construct_thin(Model& model) {
     const Eigen::Vector2d& uv = pm.vertices[i];
     world[i] = world[sides.back_v3[i]] = p0 + (uv.x() / stretch) * e1 + (uv.y() * kInflatedSize) * e2;
   }
-  std::vector<Attachment> held;
+  std::vector<std::pair<double, Attachment>> held;  // by place along the base
   std::vector<int32_t> base_vertices;
   for (int32_t v : rim) {
     const Eigen::Vector2d& uv = pm.vertices[v];
@@ -230,10 +230,15 @@ void PartOperation::construct_thin(Model& model) {
     a.on = model.mesh.tri[on.face];
     a.weights = on.weights;
     a.part = name_;
-    held.push_back(a);
+    held.push_back({s, a});
   }
   if (base_vertices.size() < 2) throw std::logic_error("part: the base lost its points in the mesher");
-  append_two_sided(model.pattern, std::move(sides), pm.vertices, {model.pattern.next_seam_id, model.pattern.next_seam_id + 1});
+  std::sort(held.begin(), held.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // The pocket's two seams meet at the base's ends: one closes it round the stroke, one is the base,
+  // which the sewer leaves open and closes as the part is sewn on (docs/ops/print.md).
+  const int32_t end0 = held.front().second.vertex - offset, end1 = held.back().second.vertex - offset;
+  append_two_sided(model.pattern, std::move(sides), pm.vertices, {model.pattern.next_seam_id, model.pattern.next_seam_id + 1},
+                   {end0, end1});
   const int32_t n_body = model.mesh.num_vertices();
   const std::vector<float> stress = std::move(model.mesh.face_stress);
   std::vector<Eigen::Vector3d> all(static_cast<size_t>(n_body) + world.size());
@@ -244,7 +249,7 @@ void PartOperation::construct_thin(Model& model) {
   model.mesh.y.resize(all.size());
   model.mesh.z.resize(all.size());
   for (size_t v = 0; v < all.size(); ++v) model.set_world(static_cast<int32_t>(v), all[v]);
-  for (Attachment& a : held) model.attachments.push_back(std::move(a));
+  for (auto& [at, a] : held) model.attachments.push_back(std::move(a));
   model.compile();
   model.follow_attachments();
   // The body's faces are as they were (the part's come after them): the body keeps its stress.

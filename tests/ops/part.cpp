@@ -7,9 +7,13 @@
 
 #include <cmath>
 #include <random>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "engine/core/error.hpp"
+#include "engine/core/marks.hpp"
+#include "engine/io/export.hpp"
+#include "engine/print/print.hpp"
 #include "engine/op/runner.hpp"
 #include "ops/create/create.hpp"
 #include "ops/cut/cut.hpp"
@@ -241,4 +245,45 @@ TEST_CASE("part refuses ends off the model, ends too close, a folded stroke, a n
   REQUIRE(run_operation(m, unnamed, {}).converged);
   CHECK(unnamed.part_name() == "part-1");
   check_outputs(m);
+}
+
+TEST_CASE("a thin part's base is a mark on the body piece it is sewn to, and the sewing plan sews it on by hand last") {
+  Model m = created("circle");
+  const Polyline2 stroke = hand_arch({-2.0, 3.8}, {2.0, 3.8}, 5.0, 4);
+  ops::PartOperation part(stroke, View{}, ops::PartKind::Thin, "ear");
+  REQUIRE(run_operation(m, part, {}).converged);
+  const std::vector<Mark> marks = attachment_marks(m);
+  REQUIRE(marks.size() == 1);
+  CHECK(marks[0].kind == "attach");
+  CHECK(marks[0].part == "ear");
+  const Patch& front = m.pattern.patch(marks[0].patch);
+  CHECK(front.part == "body");
+  CHECK(marks[0].points.size() == m.attachments.size());
+  Polyline2 outline;
+  const auto loops = front.boundary_loops();
+  for (int32_t v : loops.front()) outline.push_back(front.uv(v));
+  for (const auto& q : marks[0].points) CHECK(point_in_polygon(q, outline));
+  // The mark runs along the base: as long on the body's pattern as the base is on the ear's (within the
+  // cloth's stretch and the body piece's own shrink, 20%).
+  const print::SewingPlan plan = print::plan_sewing(m);
+  REQUIRE_FALSE(plan.steps.empty());
+  const print::SewingStep& last = plan.steps.back();
+  CHECK(last.base);
+  CHECK(last.part == "ear");
+  CHECK(plan.attach_length == doctest::Approx(last.length));
+  CHECK(open_length(marks[0].points) == doctest::Approx(last.length).epsilon(0.2));
+  int bases = 0;
+  for (const auto& st : plan.steps) bases += st.base;
+  CHECK(bases == 1);
+  CHECK(plan.minutes == doctest::Approx(print::estimate_minutes(plan.pieces, plan.darts, plan.seam_length,
+                                                                plan.opening_length, plan.attach_length)));
+  bool says = false;
+  for (const auto& line : print::sewing_guide_lines(plan, m.pattern, print::Units::Cm))
+    says = says || line.find("Sew each thin part on by hand") != std::string::npos;
+  CHECK(says);
+  const nlohmann::json pattern = nlohmann::json::parse(pattern_json(m));
+  REQUIRE(pattern["marks"].size() == 1);
+  CHECK(pattern["marks"][0]["part"] == "ear");
+  CHECK(pattern["marks"][0]["patch"] == marks[0].patch);
+  CHECK(pattern["patches"][static_cast<size_t>(m.pattern.patches.size() - 1)]["part"] == "ear");
 }
