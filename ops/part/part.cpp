@@ -166,15 +166,80 @@ void PartOperation::construct_thin(Model& model) {
   }
   const double base_length = base_at.back();
   // The pattern's outline: the projected stroke, its base stretched to the body line's length (the pins
-  // then do not stretch it), its height enlarged by the stuffing's shrink (the fit takes the rest), closed
-  // by the straight base. Counter-clockwise: the front faces the viewer (+n).
+  // then do not stretch it), closed by the straight base; then grown outward by the stuffing's shrink. A
+  // stuffed pocket's silhouette is narrower than its pattern by about 0.3 of the part's width on each side
+  // (a strip of width W rounds to a tube of 2W/pi; a disc of radius R to 0.763 R): the stroke side moves
+  // out by 0.3 x the width (twice the area over the perimeter: a strip's width, a disc's radius), less
+  // towards the base's ends, which stay; the fit takes the rest. Counter-clockwise: the front faces the
+  // viewer (+n).
   const double stretch = base_length / chord;
-  Polyline2 stroke_side;
-  for (const auto& p : flat) stroke_side.emplace_back(p.x() * stretch, p.y() / kInflatedSize);
-  const double pattern_edge = edge / kInflatedSize;
+  // The hand's jitter low-passed at 0.5% of the stroke's size, as create's target is (its ends stay).
+  auto lowpassed = [](const Polyline2& pts, double sigma) {
+    std::vector<double> xs, ys;
+    for (const auto& p : pts) {
+      xs.push_back(p.x());
+      ys.push_back(p.y());
+    }
+    xs = lowpass_along(pts, xs, sigma, false);
+    ys = lowpass_along(pts, ys, sigma, false);
+    Polyline2 out;
+    for (size_t k = 0; k < pts.size(); ++k) out.emplace_back(xs[k], ys[k]);
+    out.front() = pts.front();
+    out.back() = pts.back();
+    return out;
+  };
+  Polyline2 drawn;
+  for (const auto& p : flat) drawn.emplace_back(p.x() * stretch, p.y());
+  const double width0 = 2.0 * std::abs(signed_area(drawn)) / perimeter(drawn);
+  drawn = lowpassed(drawn, std::max(0.005 * bounding_box(drawn).diagonal().norm(), 0.1 * width0));
+  const double width = 2.0 * std::abs(signed_area(drawn)) / perimeter(drawn);
+  const double out_sign = signed_area(drawn) > 0 ? 1.0 : -1.0;  // the stroke then runs with the inside on its left
+  const std::vector<double> along = cumulative_lengths(drawn);
+  const Polyline2 heading = lowpassed(drawn, 0.25 * width);  // the directions the growth takes
+  auto grown = [&](double by) {
+    Polyline2 g = drawn;
+    for (size_t k = 1; k + 1 < drawn.size(); ++k) {
+      const Eigen::Vector2d t = (heading[k + 1] - heading[k - 1]).normalized();
+      const Eigen::Vector2d outward = out_sign * Eigen::Vector2d(t.y(), -t.x());
+      const double from_end = std::min(along[k], along.back() - along[k]);
+      const double ramp = std::sin(0.5 * 3.14159265358979 * std::min(1.0, from_end / std::max(width, 1e-9)));
+      g[k] = drawn[k] + by * ramp * outward;
+    }
+    return g;
+  };
+  Polyline2 stroke_side = grown(0.3 * width);
+  for (double by = 0.15 * width; !is_simple_polygon(stroke_side) && by > 0.01 * width; by *= 0.5) stroke_side = grown(by);
+  if (!is_simple_polygon(stroke_side)) stroke_side = drawn;
+  // A narrow part is meshed finer than the body, so that about five edges span its width (at the body's
+  // spacing a bunny's ear is three across and its stuffed tip cannot round), never finer than a third of
+  // the body's edge.
+  const double pattern_edge = std::clamp(1.6 * width / 5.0, edge / (3.0 * kInflatedSize), edge / kInflatedSize);
+  // The base's points on the body, evenly along its line, and in the pattern as far apart as they are on
+  // the body, with the cloth's stretch limit as ease (each base edge its 3D chord, 3% longer): the body
+  // under the base may itself stretch up to that limit later (its own equilibrium, a cut, a pull), and the
+  // pins then still stretch no base edge past it.
+  auto body_point = [&](double at) {
+    const double s = std::clamp(at, 0.0, base_length);
+    size_t seg = 0;
+    while (seg + 2 < base_at.size() && base_at[seg + 1] < s) ++seg;
+    const double span = base_at[seg + 1] - base_at[seg];
+    const double f = span > 0 ? (s - base_at[seg]) / span : 0.0;
+    const Eigen::Vector3d x = (1.0 - f) * base_hits[seg].world + f * base_hits[seg + 1].world;
+    const SurfaceHit h = seen.at(view_.to_view(x).head<2>());
+    return h.hit ? h : base_hits[f < 0.5 ? seg : seg + 1];
+  };
+  const int n_base = std::max(2, static_cast<int>(std::ceil(base_length / pattern_edge - 1e-9)));
+  std::vector<SurfaceHit> base_on;
+  std::vector<double> base_x{0.0};
+  for (int k = 0; k <= n_base; ++k) {
+    base_on.push_back(k == 0 ? base_hits.front() : k == n_base ? base_hits.back() : body_point(base_length * k / n_base));
+    if (k > 0) base_x.push_back(base_x.back() + 1.03 * (base_on[k].world - base_on[k - 1].world).norm());
+  }
+  const double pattern_base = base_x.back();
+  for (auto& p : stroke_side) p.x() *= pattern_base / base_length;
+  stroke_side.back() = {pattern_base, 0.0};
   Polyline2 outline = resample_open(stroke_side, pattern_edge);
-  const Polyline2 base = resample_open({{base_length, 0.0}, {0.0, 0.0}}, pattern_edge);
-  outline.insert(outline.end(), base.begin() + 1, base.end() - 1);
+  for (int k = n_base - 1; k >= 1; --k) outline.emplace_back(base_x[k], 0.0);
   bool reversed = false;
   if (signed_area(outline) < 0) {
     std::reverse(outline.begin(), outline.end());
@@ -209,28 +274,31 @@ void PartOperation::construct_thin(Model& model) {
   std::vector<Eigen::Vector3d> world(static_cast<size_t>(sides.num_vertices3d));
   for (size_t i = 0; i < pm.vertices.size(); ++i) {
     const Eigen::Vector2d& uv = pm.vertices[i];
-    world[i] = world[sides.back_v3[i]] = p0 + (uv.x() / stretch) * e1 + (uv.y() * kInflatedSize) * e2;
+    world[i] = world[sides.back_v3[i]] = p0 + (uv.x() / stretch) * e1 + uv.y() * e2;
   }
   std::vector<std::pair<double, Attachment>> held;  // by place along the base
   std::vector<int32_t> base_vertices;
   for (int32_t v : rim) {
     const Eigen::Vector2d& uv = pm.vertices[v];
-    if (uv.y() != 0.0) continue;  // the base is exactly y = 0 (its resampled points and the two ends)
+    if (uv.y() != 0.0) continue;  // the base is exactly y = 0 (its points, and any the mesher added between)
     base_vertices.push_back(v);
-    const double s = std::clamp(uv.x(), 0.0, base_length);
-    size_t seg = 0;
-    while (seg + 2 < base_at.size() && base_at[seg + 1] < s) ++seg;
-    const double span = base_at[seg + 1] - base_at[seg];
-    const double f = span > 0 ? (s - base_at[seg]) / span : 0.0;
-    const Eigen::Vector3d x = (1.0 - f) * base_hits[seg].world + f * base_hits[seg + 1].world;
-    const SurfaceHit h = seen.at(view_.to_view(x).head<2>());
-    const SurfaceHit& on = h.hit ? h : base_hits[f < 0.5 ? seg : seg + 1];
+    const auto at = std::lower_bound(base_x.begin(), base_x.end(), uv.x());
+    SurfaceHit on;
+    if (at != base_x.end() && *at == uv.x()) {
+      on = base_on[static_cast<size_t>(at - base_x.begin())];
+    } else {  // a point the mesher added: between its neighbours on the body
+      const size_t k = std::clamp<size_t>(static_cast<size_t>(at - base_x.begin()), 1, base_x.size() - 1);
+      const double f = (uv.x() - base_x[k - 1]) / (base_x[k] - base_x[k - 1]);
+      const Eigen::Vector3d x = (1.0 - f) * base_on[k - 1].world + f * base_on[k].world;
+      const SurfaceHit h = seen.at(view_.to_view(x).head<2>());
+      on = h.hit ? h : base_on[f < 0.5 ? k - 1 : k];
+    }
     Attachment a;
     a.vertex = offset + v;
     a.on = model.mesh.tri[on.face];
     a.weights = on.weights;
     a.part = name_;
-    held.push_back({s, a});
+    held.push_back({uv.x(), a});
   }
   if (base_vertices.size() < 2) throw std::logic_error("part: the base lost its points in the mesher");
   std::sort(held.begin(), held.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

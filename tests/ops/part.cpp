@@ -12,10 +12,12 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/marks.hpp"
+#include "engine/io/design.hpp"
 #include "engine/io/export.hpp"
 #include "engine/print/print.hpp"
 #include "engine/op/runner.hpp"
 #include "ops/create/create.hpp"
+#include "ops/registry.hpp"
 #include "ops/cut/cut.hpp"
 #include "support/fixtures.hpp"
 #include "support/hand_drawn.hpp"
@@ -286,4 +288,30 @@ TEST_CASE("a thin part's base is a mark on the body piece it is sewn to, and the
   CHECK(pattern["marks"][0]["part"] == "ear");
   CHECK(pattern["marks"][0]["patch"] == marks[0].patch);
   CHECK(pattern["patches"][static_cast<size_t>(m.pattern.patches.size() - 1)]["part"] == "ear");
+}
+
+TEST_CASE("the shipped part examples replay into models that keep every output rule, each part on its stroke") {
+  const OperationRegistry reg = ops::default_registry();
+  for (const char* name : {"bear-cub", "bunny"}) {
+    CAPTURE(name);
+    const Design d = load_design_file(test::source_path(std::string("examples/") + name + ".json"));
+    const Replay r = replay_design(d, reg, {});
+    check_outputs(r.model);
+    REQUIRE(r.reports.size() == 4);
+    for (size_t k : {size_t(1), size_t(2)}) {
+      CAPTURE(k);
+      CHECK(r.reports[k].name == "part");
+      CHECK(r.reports[k].converged);
+      Polyline2 stroke;
+      for (const auto& p : d.ops[k]["stroke"]) stroke.emplace_back(p[0].get<double>(), p[1].get<double>());
+      const std::string part = d.ops[k]["name"].get<std::string>();
+      const auto [mean, largest] = silhouette_gap(r.model, part, stroke, View{});
+      CHECK(mean < 0.02 * bounding_box(stroke).diagonal().norm());
+      check_attached(r.model, part);
+    }
+    CHECK(r.reports[3].name == "cut");
+    CHECK(r.reports[3].converged);
+    CHECK(r.model.pattern.patches.size() == 7);  // the body's two, two per ear, the flat bottom
+    CHECK(attachment_marks(r.model).size() >= 2);
+  }
 }
