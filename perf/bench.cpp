@@ -31,11 +31,14 @@
 // --coarse-vertices sets CreateParams::coarse_vertices (0: no coarse first level).
 //
 //   plushie_bench --cut [--vertices 2000,20000] [--repeats 3]
+//   plushie_bench --part [--vertices 2000,20000] [--repeats 3]
 //
 // A cut's latency: the hand-drawn circle of tests/support/hand_drawn.hpp created at about that many
 // vertices, then cut flat 3 cm below its centre by a straight stroke: the cut's construct (the loops,
 // the pattern cut, the caps meshed and sewn) and the whole op to its stuffed shape, medians of the
-// repeats, with its solver iterations and the rim's gaps to the stroke.
+// repeats, with its solver iterations and the rim's gaps to the stroke. --part: the same for a thin ear on
+// top of the circle (the stroke to the fitted part; the two candidates of the designer's part gesture
+// are one today, fat parts not being built), its silhouette's gaps to its stroke.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -43,6 +46,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <cstdlib>
 #include <cstring>
@@ -62,6 +66,7 @@
 #include "engine/surgery/two_sided.hpp"
 #include "ops/create/create.hpp"
 #include "ops/cut/cut.hpp"
+#include "ops/part/part.hpp"
 #include "tests/support/hand_drawn.hpp"
 
 using namespace plushie;
@@ -205,12 +210,13 @@ int create_table(const char* path, const std::vector<double>& edges, const ops::
   return 0;
 }
 
-int cut_table(const std::vector<double>& vertices, int repeats) {
+// An edit's latency on the hand-drawn circle created at about each vertex count: the edit's construct
+// alone, and the whole op to its stuffed, fitted shape (medians of the repeats).
+int edit_table(const std::function<std::unique_ptr<Operation>()>& make, const std::vector<double>& vertices, int repeats) {
   std::printf("%-10s %8s %8s %13s %10s %8s %9s %9s\n", "scene", "before", "after", "construct ms", "total ms", "cycles",
               "mean cm", "max cm");
   const auto shapes = test::hand_drawn_shapes();
   const Polyline2 stroke = test::hand_drawn(shapes.front());  // the circle
-  const Polyline2 cut_stroke{{-12.0, -3.0}, {12.0, -3.0}};
   for (double n : vertices) {
     Model created;
     created.edge_length = test::edge_length_for(stroke, n);
@@ -221,14 +227,14 @@ int cut_table(const std::vector<double>& vertices, int repeats) {
     Model after;
     for (int r = 0; r < repeats; ++r) {
       Model copy = created;
-      ops::CutOperation timed(cut_stroke, View{});
+      const std::unique_ptr<Operation> timed = make();
       const auto t0 = Clock::now();
-      timed.construct(copy);
+      timed->construct(copy);
       construct_ms.push_back(ms_since(t0));
       after = created;
-      ops::CutOperation cut(cut_stroke, View{});
+      const std::unique_ptr<Operation> op = make();
       const auto t1 = Clock::now();
-      rep = run_operation(after, cut, {});
+      rep = run_operation(after, *op, {});
       total_ms.push_back(ms_since(t1));
     }
     std::sort(construct_ms.begin(), construct_ms.end());
@@ -269,7 +275,7 @@ int main(int argc, char** argv) {
     }
   }
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--cut")) {
+    if (!std::strcmp(argv[i], "--cut") || !std::strcmp(argv[i], "--part")) {
       std::vector<double> vertices = {2000, 20000};
       int repeats = 3;
       for (int j = i + 1; j + 1 < argc; ++j) {
@@ -279,7 +285,18 @@ int main(int argc, char** argv) {
         }
         if (!std::strcmp(argv[j], "--repeats")) repeats = std::max(1, std::atoi(argv[j + 1]));
       }
-      return cut_table(vertices, repeats);
+      if (!std::strcmp(argv[i], "--cut"))
+        return edit_table([] { return std::make_unique<ops::CutOperation>(Polyline2{{-12.0, -3.0}, {12.0, -3.0}}, View{}); },
+                          vertices, repeats);
+      // An ear on top of the circle (radius about 9.6 cm): 4 cm of base, 5 cm tall.
+      Polyline2 ear;
+      for (int k = 0; k <= 40; ++k) {
+        const double t = k / 40.0;
+        ear.emplace_back(-2.0 + 4.0 * t - 0.6 * std::sin(6.2831853 * t) * std::sin(3.14159265 * t),
+                         7.6 + 5.0 * std::pow(std::sin(3.14159265 * t), 0.7));
+      }
+      return edit_table([ear] { return std::make_unique<ops::PartOperation>(ear, View{}, ops::PartKind::Thin, "ear"); },
+                        vertices, repeats);
     }
     if (!std::strcmp(argv[i], "--iteration")) {
       double edge = 0.088;
@@ -315,7 +332,8 @@ int main(int argc, char** argv) {
                    "                     [--coarse-vertices N] [--log]\n"
                    "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
                    "       plushie_bench --iteration [--edge-length E] [--repeats N]\n"
-                   "       plushie_bench --cut [--vertices 2000,20000] [--repeats N]\n");
+                   "       plushie_bench --cut [--vertices 2000,20000] [--repeats N]\n"
+                   "       plushie_bench --part [--vertices 2000,20000] [--repeats N]\n");
       return 2;
     }
   }
