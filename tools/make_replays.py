@@ -18,16 +18,12 @@ def px(x, y):
 def main():
     bear = json.load(open(os.path.join(ROOT, "examples", "bear.json")))["ops"][0]["stroke"]
     body = [px(x, y - 2.4) for x, y in bear]  # centred in the view
-    ear_l = [px(-5.5 + 2.2 * math.cos(a / 10 * math.pi), 7.0 + 2.2 * math.sin(a / 10 * math.pi)) for a in range(0, 11)]
-    ear_r = [[2 * CX - x, y] for x, y in ear_l]
     cut = [px(-14, -6.5), px(0, -7.0), px(14, -6.5)]
     events = [
         {"stroke": body},
         {"frames": 8},
         {"screenshot": "inflating.png"},
         {"wait": "idle"},
-        {"stroke": ear_l},  # a part: shown as not available until that operation lands
-        {"stroke": ear_r},
         {"stroke": cut},    # a cut: runs; undone, redone and undone again, so the body alone stays
         {"wait": "idle"},
         {"key": "Z", "ctrl": True},
@@ -77,6 +73,27 @@ def main():
         {"key": "C"},
         {"frames": 2},
         {"screenshot": "designer-cut.png"},
+    ])
+    # The part issue's session (tests/gui/e2e.cpp): a bear cub's body drawn without ears, both ears added as
+    # thin parts, the bottom cut, the cut undone and redone; the test saves the design and checks it.
+    cub = json.load(open(os.path.join(ROOT, "examples", "bear-cub.json")))["ops"]
+    shift = -1.5  # centred in the view
+    cub_body = [px(x, y + shift) for x, y in cub[0]["stroke"]]
+    cub_ears = [[px(x, y + shift) for x, y in cub[k]["stroke"]] for k in (1, 2)]
+    cub_cut = [px(x, y + shift) for x, y in cub[3]["stroke"]]
+    write("bear-cub-session.json", [
+        {"stroke": cub_body},
+        {"wait": "idle"},
+        {"stroke": cub_ears[0]},
+        {"wait": "idle"},
+        {"stroke": cub_ears[1]},
+        {"wait": "idle"},
+        {"stroke": cub_cut},
+        {"wait": "idle"},
+        {"key": "Z", "ctrl": True},
+        {"key": "Z", "ctrl": True, "shift": True},
+        {"wait": "idle"},
+        {"frames": 2},
     ])
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))
 

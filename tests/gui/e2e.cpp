@@ -111,6 +111,65 @@ TEST_CASE("plushie-gui replays a session under Xvfb: the model is on screen and 
   CHECK_FALSE(std::filesystem::exists(dir.path / "recovery.json"));  // replays never write the recovery file
 }
 
+TEST_CASE("a bear cub drawn, both ears added as thin parts, the bottom cut, undone and redone: on screen and saved") {
+  REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
+  test::TempDir dir;
+  const std::string replay = test::source_path("examples/replays/bear-cub-session.json");
+  const int rc = run("cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI "' --replay '" +
+                     replay + "' --screenshot shot.png --save saved.json --export gui-out --recovery recovery.json 2> gui.log");
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);
+  const nlohmann::json saved = nlohmann::json::parse(test::read_file(dir.path / "saved.json"));
+  REQUIRE(saved["ops"].size() == 4);
+  CHECK(saved["ops"][0]["op"] == "create");
+  CHECK(saved["ops"][1]["op"] == "part");
+  CHECK(saved["ops"][1]["kind"] == "thin");
+  CHECK(saved["ops"][2]["op"] == "part");
+  CHECK(saved["ops"][3]["op"] == "cut");
+  // The strokes as drawn (window pixels): the body, the two ears, the cut.
+  const nlohmann::json events = nlohmann::json::parse(test::read_file(replay))["events"];
+  std::vector<std::vector<Eigen::Vector2d>> strokes;
+  for (const auto& e : events)
+    if (e.contains("stroke")) {
+      strokes.emplace_back();
+      for (const auto& p : e["stroke"]) strokes.back().emplace_back(p[0].get<double>(), p[1].get<double>());
+    }
+  REQUIRE(strokes.size() == 4);
+  double cut_y = 0.0;
+  for (const auto& p : strokes[3]) cut_y += p.y() / static_cast<double>(strokes[3].size());
+  const Image img = load_png(dir.path / "shot.png");
+  const Eigen::Vector3i background = img.at(20, 60);
+  const designer::Viewport view = designer::layout_view3d(img.w, img.h);
+  // The model should be where the body was drawn above the cut, and where each ear was drawn (its stroke
+  // closed by its base); nothing elsewhere. Pixels near any stroke are not judged.
+  int in_total = 0, in_model = 0, out_total = 0, out_background = 0;
+  for (int y = view.y + 4; y < view.y + view.height - 4; y += 6)
+    for (int x = view.x + 4; x < view.x + view.width - 4; x += 6) {
+      const Eigen::Vector2d p(x, y);
+      const double near = designer::distance_to_polylines(p, strokes);
+      const bool is_background = (img.at(x, y) - background).cwiseAbs().maxCoeff() <= 6;
+      const bool in_ear = inside(strokes[1], p) || inside(strokes[2], p);
+      const bool in_body = inside(strokes[0], p) && y < cut_y - 25;
+      const bool cut_off = y > cut_y + 25;
+      if ((in_body || in_ear) && near > 12) {
+        ++in_total;
+        in_model += !is_background;
+      } else if ((!inside(strokes[0], p) && !in_ear && near > 25) || (cut_off && near > 25)) {
+        ++out_total;
+        out_background += is_background;
+      }
+    }
+  CAPTURE(in_total);
+  CAPTURE(out_total);
+  CHECK(in_total > 500);
+  CHECK(in_model >= 0.97 * in_total);
+  CHECK(out_background >= 0.98 * out_total);
+  const int cli = run("cd '" + dir.path.string() + "' && '" PLUSHIE_CLI "' run saved.json --out cli-out 2> cli.log");
+  REQUIRE(cli == 0);
+  CHECK(test::read_file(dir.path / "cli-out" / "pattern.json") == test::read_file(dir.path / "gui-out" / "pattern.json"));
+  CHECK(test::read_file(dir.path / "cli-out" / "model.obj") == test::read_file(dir.path / "gui-out" / "model.obj"));
+}
+
 TEST_CASE("a texture image chosen for a piece is drawn on the model") {
   REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
   test::TempDir dir;
