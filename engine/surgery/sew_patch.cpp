@@ -235,12 +235,14 @@ SewnPatch sew_patch(Pattern pattern, Patch patch) {
   SewnPatch out;
   std::vector<uint8_t> on_outline(patch.num_vertices(), 0);
   for (const auto& [from, to] : next) on_outline[from] = 1;
+  std::vector<uint8_t> fresh(patch.num_vertices(), 0);  // a new 3D vertex
   for (int32_t i = 0; i < patch.num_vertices(); ++i) {
     const int32_t v3 = patch.vertex3d(i);
-    if (on_outline[i]) {
-      if (v3 < 0 || v3 >= n3) throw std::invalid_argument("sew_patch: an outline vertex is sewn to no 3D vertex of the pattern");
-    } else {
-      if (v3 >= 0) throw std::invalid_argument("sew_patch: an inner vertex is given a 3D vertex");
+    if (v3 >= n3 || (v3 >= 0 && !on_outline[i]))
+      throw std::invalid_argument(on_outline[i] ? "sew_patch: an outline vertex is sewn to no 3D vertex of the pattern"
+                                                : "sew_patch: an inner vertex is given a 3D vertex");
+    if (v3 < 0) {
+      fresh[i] = 1;
       patch.set_vertex3d(i, n3 + static_cast<int32_t>(out.new_vertices.size()));
       out.new_vertices.push_back(i);
     }
@@ -263,6 +265,7 @@ SewnPatch sew_patch(Pattern pattern, Patch patch) {
     const size_t m = loop.size();
     std::vector<const BoundaryEdges::Edge*> partner(m);
     for (size_t k = 0; k < m; ++k) {
+      if (fresh[loop[k]] || fresh[loop[(k + 1) % m]]) continue;  // left open: a later patch sews onto it
       const int32_t a = patch.vertex3d(loop[k]), b = patch.vertex3d(loop[(k + 1) % m]);
       partner[k] = edges.find(b, a);
       if (!partner[k] || partner[k]->sewn)
@@ -275,7 +278,7 @@ SewnPatch sew_patch(Pattern pattern, Patch patch) {
     auto joins = [&](size_t k) {  // edge k - 1 and edge k continue one run
       const auto* p = partner[(k + m - 1) % m];
       const auto* q = partner[k];
-      return p->patch == q->patch && p->from == q->to;
+      return p && q && p->patch == q->patch && p->from == q->to;
     };
     size_t first = 0;
     while (first < m && joins(first)) ++first;
@@ -284,12 +287,16 @@ SewnPatch sew_patch(Pattern pattern, Patch patch) {
       runs = {{0, m / 2}, {m / 2, m}};
       first = 0;
     } else {
-      size_t begin = 0;
-      for (size_t j = 1; j <= m; ++j)
-        if (j == m || !joins((first + j) % m)) {
-          runs.push_back({begin, j});
-          begin = j;
+      for (size_t j = 0; j < m;) {
+        if (!partner[(first + j) % m]) {
+          ++j;
+          continue;
         }
+        size_t end = j + 1;
+        while (end < m && joins((first + end) % m)) ++end;
+        runs.push_back({j, end});
+        j = end;
+      }
     }
     for (const auto& [begin, end] : runs) {
       Seam seam;

@@ -69,11 +69,13 @@ struct SewnPatch {
 };
 
 // Sews `patch` (its id and name set, counter-clockwise seen from outside) onto the pattern. Its outline
-// vertices carry the 3D vertex each is sewn to (Patch::vertex3d), every other vertex -1 (a new 3D vertex
-// each, numbered in vertex order). Each outline edge p -> q must have an open (unsewn) boundary edge of
-// the pattern running the other way, from q's 3D vertex to p's (both pieces seen from outside). One seam
-// per run of the outline along one patch, a run all round split in two at its middle so that each seam
-// is an open run; side 0 on the new patch. Throws std::invalid_argument when the patch does not fit so.
+// vertices carry the 3D vertex each is sewn to (Patch::vertex3d), or -1; every other vertex -1 (each -1 a
+// new 3D vertex, numbered in vertex order). Each outline edge p -> q between two sewn vertices must have
+// an open (unsewn) boundary edge of the pattern running the other way, from q's 3D vertex to p's (both
+// pieces seen from outside); an outline edge with a new end stays open, for a later patch to be sewn onto
+// (a fat part's back onto its front). One seam per run of the outline along one patch, a run all round
+// split in two at its middle so that each seam is an open run; side 0 on the new patch. Throws
+// std::invalid_argument when the patch does not fit so.
 SewnPatch sew_patch(Pattern pattern, Patch patch);
 
 }  // namespace plushie

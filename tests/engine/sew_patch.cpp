@@ -200,6 +200,25 @@ TEST_CASE("a patch sewn into a hole, with a point split into the hole's edge fir
   }
 }
 
+TEST_CASE("a patch with new outline vertices leaves those edges open, and a second patch sews onto them") {
+  // The hole closed by two halves meeting along its diagonal from (1, 1) to (2, 2), a new point at its
+  // middle: the lower one sewn to the hole's bottom and right, its diagonal left open; the upper one sewn
+  // to the lower's diagonal and to the hole's top and left.
+  const Pattern p = holed_pillow();
+  const SewnPatch low = sew_patch(p, Patch::from_triangles(2, "low", {{1, 1}, {2, 1}, {2, 2}, {1.5, 1.5}},
+                                                           {{0, 1, 3}, {1, 2, 3}}, {5, 6, 10, -1}));
+  CHECK(low.new_vertices == std::vector<int32_t>{3});
+  REQUIRE(low.seams.size() == 1);  // the hole's bottom and right, one run
+  CHECK(low.pattern.seams.back().sides[0].vertices == std::vector<int32_t>{0, 1, 2});
+  CHECK_FALSE(low.pattern.validity_problem().empty());  // the diagonal and the hole's other half are open
+  const SewnPatch up = sew_patch(low.pattern, Patch::from_triangles(3, "up", {{1, 1}, {1.5, 1.5}, {2, 2}, {1, 2}},
+                                                                   {{0, 1, 3}, {1, 2, 3}}, {5, 20, 10, 9}));
+  CHECK(up.new_vertices.empty());
+  CHECK(up.seams.size() == 2);  // with the lower half along the diagonal, with the front round the top and left
+  CHECK(up.pattern.validity_problem().empty());
+  check_seams_paired(up.pattern);
+}
+
 TEST_CASE("sew_patch refuses a patch that does not fit the pattern's open edges") {
   const Pattern p = holed_pillow();
   const std::vector<Eigen::Vector2d> uv{{1, 1}, {2, 1}, {2, 2}, {1, 2}, {1.5, 1.5}};
@@ -209,8 +228,8 @@ TEST_CASE("sew_patch refuses a patch that does not fit the pattern's open edges"
   CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(2, "lid", uv, tris, {5, 9, 10, 6, -1})), std::invalid_argument);
   // Sewn onto the rim, which is sewn already.
   CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(2, "lid", uv, tris, {1, 0, 4, 5, -1})), std::invalid_argument);
-  // An inner vertex given a 3D vertex; an outline vertex given none; a patch id in use.
+  // An inner vertex given a 3D vertex; an outline vertex given one the pattern has not; a patch id in use.
   CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(2, "lid", uv, tris, {5, 6, 10, 9, 0})), std::invalid_argument);
-  CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(2, "lid", uv, tris, {5, 6, 10, -1, -1})), std::invalid_argument);
+  CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(2, "lid", uv, tris, {5, 6, 10, 9, 25})), std::invalid_argument);
   CHECK_THROWS_AS(sew_patch(p, Patch::from_triangles(1, "lid", uv, tris, {5, 6, 10, 9, -1})), std::invalid_argument);
 }
