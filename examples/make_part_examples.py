@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the shipped part examples: a bear cub (a new body stroke, without ears) with two thin ears and its
-bottom cut flat, and a bunny with two long thin ears, a flat bottom too. The strokes imitate a hand:
+"""Writes the shipped part examples: a bear cub (a new body stroke, without ears) with two thin ears, two
+fat arms, two fat legs and its bottom cut flat (through the legs too, so it sits on its feet), and a bunny with two long thin ears, a flat bottom too. The strokes imitate a hand:
 uneven spacing, a little jitter, a pen that rests.
 Run from this folder: python3 make_part_examples.py"""
 import json, math, random
@@ -41,10 +41,18 @@ cub_ctrl = [(0, 10.6), (3.2, 10.1), (5.4, 8.2), (5.8, 6.2), (5.0, 4.6), (7.0, 3.
             (-7.0, 3.2), (-5.0, 4.6), (-5.8, 6.2), (-5.4, 8.2), (-3.2, 10.1)]
 cub_ear_left = [(-4.9, 7.6), (-6.3, 9.3), (-6.0, 11.3), (-4.4, 12.0), (-2.9, 10.9), (-2.6, 9.2)]
 cub_ear_right = [(2.6, 9.2), (2.9, 10.9), (4.4, 12.0), (6.0, 11.3), (6.3, 9.3), (4.9, 7.6)]
+cub_arm_right = [(6.0, 1.1), (7.6, 1.7), (9.2, 1.5), (10.6, 0.7), (11.0, -0.5), (10.2, -1.3), (8.6, -1.5), (7.2, -1.3), (6.2, -0.9)]
+cub_arm_left = [(-x, y) for x, y in reversed(cub_arm_right)]
+cub_leg_left = [(-5.6, -3.4), (-6.6, -4.6), (-7.0, -6.4), (-6.2, -7.9), (-4.6, -8.2), (-3.4, -7.2), (-3.2, -5.4), (-3.6, -4.2)]
+cub_leg_right = [(-x, y) for x, y in reversed(cub_leg_left)]
 write("bear-cub.json", [
     {"op": "create", "stroke": hand(catmull_rom(cub_ctrl, 6), 21)},
     {"op": "part", "kind": "thin", "name": "ear-1", "stroke": hand_open(cub_ear_left, 22)},
     {"op": "part", "kind": "thin", "name": "ear-2", "stroke": hand_open(cub_ear_right, 23)},
+    {"op": "part", "kind": "fat", "name": "arm-1", "stroke": hand_open(cub_arm_left, 25)},
+    {"op": "part", "kind": "fat", "name": "arm-2", "stroke": hand_open(cub_arm_right, 26)},
+    {"op": "part", "kind": "fat", "name": "leg-1", "stroke": hand_open(cub_leg_left, 27)},
+    {"op": "part", "kind": "fat", "name": "leg-2", "stroke": hand_open(cub_leg_right, 28)},
     {"op": "cut", "stroke": hand_line((-12.0, -5.9), (12.0, -5.7), 24)},
 ])
 

@@ -79,8 +79,8 @@ def main():
     cub = json.load(open(os.path.join(ROOT, "examples", "bear-cub.json")))["ops"]
     shift = -1.5  # centred in the view
     cub_body = [px(x, y + shift) for x, y in cub[0]["stroke"]]
-    cub_ears = [[px(x, y + shift) for x, y in cub[k]["stroke"]] for k in (1, 2)]
-    cub_cut = [px(x, y + shift) for x, y in cub[3]["stroke"]]
+    cub_ears = [[px(x, y + shift) for x, y in op["stroke"]] for op in cub if op.get("kind") == "thin"]
+    cub_cut = [px(x, y + shift) for x, y in next(op for op in cub if op["op"] == "cut")["stroke"]]
     write("bear-cub-session.json", [
         {"stroke": cub_body},
         {"wait": "idle"},

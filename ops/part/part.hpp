@@ -16,6 +16,7 @@
 #include "engine/fit/outline_fitter.hpp"
 #include "engine/geom/polyline.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/query/surface_query.hpp"
 
 namespace plushie::ops {
 
@@ -34,7 +35,17 @@ class PartOperation final : public Operation {
   const std::string& part_name() const { return name_; }
 
  private:
+  // The stroke's ends placed on the body and the part's plane: through both, facing the viewer as much
+  // as it can; the stroke projected onto it (x along the base from P0, y across).
+  struct Placement {
+    SurfaceHit h0, h1;
+    Eigen::Vector3d p0, p1, toward, e1, n, e2;
+    double chord = 0.0, edge = 0.0, body_size = 0.0;
+    Polyline2 flat;
+  };
+  Placement place_ends(const Model& model, const SurfaceQuery& seen) const;
   void construct_thin(Model& model);
+  void construct_fat(Model& model);
 
   Polyline2 stroke_;  // view-plane cm, as drawn (repeated points dropped)
   View view_;

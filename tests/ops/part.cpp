@@ -90,9 +90,12 @@ void check_attached(const Model& m, const std::string& part) {
 
 // The part's silhouette in the view: its front patch's outline without the base, against the stroke.
 std::pair<double, double> silhouette_gap(const Model& m, const std::string& part, const Polyline2& stroke, const View& view) {
-  std::set<int32_t> base;
+  std::set<int32_t> base;  // a thin part's held vertices, a fat part's sewn to the body
   for (const Attachment& a : m.attachments)
     if (a.part == part) base.insert(a.vertex);
+  for (const Patch& p : m.pattern.patches)
+    if (p.part != part)
+      for (int32_t i = 0; i < p.num_vertices(); ++i) base.insert(p.vertex3d(i));
   const PolygonDistance curve(stroke, false);
   double sum = 0.0, largest = 0.0;
   int n = 0;
@@ -232,11 +235,12 @@ TEST_CASE("part refuses ends off the model, ends too close, a folded stroke, a n
   refuses({{-2, 3.6}, {-1, 12}, {1, 12}, {20, 20}}, "", "ends off the model");
   refuses({{-20, 20}, {-1, 12}, {1, 12}, {2, 3.6}}, "", "starts off the model");
   refuses({{0, 3.6}, {0, 12}, {0.05, 3.6}}, "", "too close for a base");
+  refuses({{-2, 0}, {-1, 2}, {1, 2}, {2, 0}}, "", "never leaves the model");
   // Out past the base line and back: the outline would cross its own base.
   refuses({{-2, 3.6}, {-1, 12}, {3, 8}, {0, 2}, {2, 3.6}}, "", "folds back over its own base line");
   CHECK_THROWS_WITH_AS(ops::PartOperation({{0, 0}, {1, 2}, {0, 2}, {1, 0}}, View{}, ops::PartKind::Thin),
                        doctest::Contains("crosses itself"), InputError);
-  ops::PartOperation first(hand_arch({-2.0, 3.8}, {2.0, 3.8}, 4.0, 1), View{}, ops::PartKind::Thin, "ear");
+  ops::PartOperation first(hand_arch({-2.0, 3.8}, {2.0, 3.8}, 5.5, 1), View{}, ops::PartKind::Thin, "ear");
   REQUIRE(run_operation(m, first, {}).converged);
   const auto with_ear = m.mesh.x;
   ops::PartOperation second(hand_arch({-4.0, 1.0}, {-3.0, 3.0}, 4.0, 2), View{}, ops::PartKind::Thin, "ear");
@@ -297,21 +301,82 @@ TEST_CASE("the shipped part examples replay into models that keep every output r
     const Design d = load_design_file(test::source_path(std::string("examples/") + name + ".json"));
     const Replay r = replay_design(d, reg, {});
     check_outputs(r.model);
-    REQUIRE(r.reports.size() == 4);
-    for (size_t k : {size_t(1), size_t(2)}) {
+    REQUIRE(r.reports.size() == d.ops.size());
+    int parts = 0;
+    for (size_t k = 0; k < d.ops.size(); ++k) {
       CAPTURE(k);
-      CHECK(r.reports[k].name == "part");
       CHECK(r.reports[k].converged);
+      if (d.ops[k]["op"] != "part") continue;
+      ++parts;
       Polyline2 stroke;
       for (const auto& p : d.ops[k]["stroke"]) stroke.emplace_back(p[0].get<double>(), p[1].get<double>());
       const std::string part = d.ops[k]["name"].get<std::string>();
-      const auto [mean, largest] = silhouette_gap(r.model, part, stroke, View{});
-      CHECK(mean < 0.02 * bounding_box(stroke).diagonal().norm());
-      check_attached(r.model, part);
+      if (d.ops[k]["kind"] == "thin") check_attached(r.model, part);
+      // Each part's silhouette on its stroke when it was made (later ops move the body it hangs on).
+      CHECK(r.reports[k].error_mean < 0.02 * bounding_box(stroke).diagonal().norm());
     }
-    CHECK(r.reports[3].name == "cut");
-    CHECK(r.reports[3].converged);
-    CHECK(r.model.pattern.patches.size() == 7);  // the body's two, two per ear, the flat bottom
+    CHECK(parts >= 2);
     CHECK(attachment_marks(r.model).size() >= 2);
   }
+}
+
+TEST_CASE("a fat part at the side of a hand-drawn body is sewn into a hole it opens, its silhouette on the stroke") {
+  for (double vertices : {0.0, 8000.0}) {
+    CAPTURE(vertices);
+    Model m = created("circle", vertices);
+    const double volume = m.mesh.volume();
+    const size_t body_patches = m.pattern.patches.size();
+    // An arm out of the right side of the circle (radius 8 as drawn): its ends on the front, 3 cm apart.
+    const Polyline2 stroke = hand_arch({5.6, 1.5}, {5.6, -1.5}, 5.0, 21);
+    ops::PartOperation part(stroke, View{}, ops::PartKind::Fat, "arm");
+    const OpReport report = run_operation(m, part, {});
+    CAPTURE(report.note);
+    check_outputs(m);
+    CHECK(report.converged);
+    REQUIRE(m.pattern.patches.size() == body_patches + 2);
+    CHECK(m.attachments.empty());  // sewn in, not held
+    // The part's pieces are sewn to the body (its base) and to each other (round the stroke).
+    std::set<std::pair<std::string, std::string>> joins;
+    for (const Seam& seam : m.pattern.seams)
+      joins.insert({m.pattern.patch(seam.sides[0].patch).part, m.pattern.patch(seam.sides[1].patch).part});
+    CHECK(joins.count({"arm", "body"}) == 1);
+    CHECK(joins.count({"arm", "arm"}) == 1);
+    CHECK(m.mesh.volume() > volume);  // one stuffed volume, the arm's added
+    const double size = bounding_box(stroke).diagonal().norm();
+    const auto [mean, largest] = silhouette_gap(m, "arm", stroke, View{});
+    MESSAGE("arm silhouette to stroke: mean " << mean << " cm, max " << largest << " cm, size " << size);
+    CHECK(mean < 0.02 * size);
+    // It reaches out where the stroke does.
+    double xmax = -INFINITY;
+    for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) xmax = std::max(xmax, m.world(v).x());
+    CHECK(xmax > 9.5);
+  }
+}
+
+TEST_CASE("a fat part whose base crosses the rim seam opens both pieces and is sewn to each") {
+  Model m = created("circle");
+  // Ends right at the silhouette: the elliptic base wraps round the side, over the rim seam.
+  const Polyline2 stroke = hand_arch({7.5, 1.6}, {7.5, -1.6}, 4.5, 23);
+  ops::PartOperation part(stroke, View{}, ops::PartKind::Fat, "arm");
+  const OpReport report = run_operation(m, part, {});
+  CAPTURE(report.note);
+  check_outputs(m);
+  std::set<int32_t> body_partners;
+  for (const Seam& seam : m.pattern.seams)
+    if (m.pattern.patch(seam.sides[0].patch).part == "arm" && m.pattern.patch(seam.sides[1].patch).part == "body")
+      body_partners.insert(seam.sides[1].patch);
+  CHECK(body_partners.size() == 2);  // the front and the back
+  const auto [mean, largest] = silhouette_gap(m, "arm", stroke, View{});
+  MESSAGE("across the seam: mean " << mean << " cm, max " << largest << " cm, converged " << report.converged);
+  CHECK(mean < 0.05 * bounding_box(stroke).diagonal().norm());
+}
+
+TEST_CASE("a fat part refuses a base over a thin part's, and the model stays as it was") {
+  Model m = created("circle");
+  ops::PartOperation ear(hand_arch({-2.0, 6.4}, {2.0, 6.4}, 4.0, 1), View{}, ops::PartKind::Thin, "ear");
+  REQUIRE(run_operation(m, ear, {}).converged);
+  const auto before = m.mesh.x;
+  ops::PartOperation fat(hand_arch({-2.4, 6.0}, {2.4, 6.0}, 4.0, 2), View{}, ops::PartKind::Fat, "hat");
+  CHECK_THROWS_WITH_AS(run_operation(m, fat, {}), doctest::Contains("covers the base of the thin part \"ear\""), InputError);
+  CHECK(m.mesh.x == before);
 }
