@@ -37,12 +37,13 @@
 // vertices, then cut flat 3 cm below its centre by a straight stroke: the cut's construct (the loops,
 // the pattern cut, the caps meshed and sewn) and the whole op to its stuffed shape, medians of the
 // repeats, with its solver iterations and the rim's gaps to the stroke. --part: the same for a thin ear on
-// top of the circle (the stroke to the fitted part; the two candidates of the designer's part gesture
-// are one today, fat parts not being built), its silhouette's gaps to its stroke.
+// top of the circle, its silhouette's gaps to its stroke; then both candidates of an arm stroke (fat and
+// thin, ops::part_candidates) at once against one after the other.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -247,6 +248,47 @@ int edit_table(const std::function<std::unique_ptr<Operation>()>& make, const st
   return 0;
 }
 
+// Both candidates of one part stroke (an arm out of the circle's side) computed at once, as the designer
+// asks for them, against the two one after the other: what the shared locks (CHOLMOD's) cost.
+int candidates_table(const std::vector<double>& vertices, int repeats) {
+  std::printf("%-10s %8s %12s %12s %10s %10s %9s %9s\n", "scene", "before", "at once ms", "in turn ms", "fat cyc",
+              "thin cyc", "fat cm", "thin cm");
+  const auto shapes = test::hand_drawn_shapes();
+  const Polyline2 stroke = test::hand_drawn(shapes.front());
+  Polyline2 arm;
+  for (int k = 0; k <= 40; ++k) {
+    const double t = k / 40.0;
+    arm.emplace_back(7.0 + 5.0 * std::pow(std::sin(3.14159265 * t), 0.7), 1.6 - 3.2 * t);
+  }
+  for (double n : vertices) {
+    Model created;
+    created.edge_length = test::edge_length_for(stroke, n);
+    ops::CreateOperation create(stroke, View{});
+    run_operation(created, create, {});
+    std::vector<double> at_once, in_turn;
+    std::array<ops::PartCandidate, 2> both;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = Clock::now();
+      both = ops::part_candidates(created, arm, View{}, "arm");
+      at_once.push_back(ms_since(t0));
+      const auto t1 = Clock::now();
+      for (ops::PartKind kind : {ops::PartKind::Fat, ops::PartKind::Thin}) {
+        Model copy = created;
+        ops::PartOperation op(arm, View{}, kind, "arm");
+        run_operation(copy, op, {});
+      }
+      in_turn.push_back(ms_since(t1));
+    }
+    std::sort(at_once.begin(), at_once.end());
+    std::sort(in_turn.begin(), in_turn.end());
+    std::printf("%-10s %8d %12.1f %12.1f %10lld %10lld %9.3f %9.3f\n", "circle", created.mesh.num_vertices(),
+                at_once[at_once.size() / 2], in_turn[in_turn.size() / 2], static_cast<long long>(both[0].report.cycles),
+                static_cast<long long>(both[1].report.cycles), both[0].report.error_mean, both[1].report.error_mean);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
   for (int i = 1; i + 1 < argc; ++i) {
@@ -295,8 +337,9 @@ int main(int argc, char** argv) {
         ear.emplace_back(-2.0 + 4.0 * t - 0.6 * std::sin(6.2831853 * t) * std::sin(3.14159265 * t),
                          7.6 + 5.0 * std::pow(std::sin(3.14159265 * t), 0.7));
       }
-      return edit_table([ear] { return std::make_unique<ops::PartOperation>(ear, View{}, ops::PartKind::Thin, "ear"); },
-                        vertices, repeats);
+      edit_table([ear] { return std::make_unique<ops::PartOperation>(ear, View{}, ops::PartKind::Thin, "ear"); },
+                 vertices, repeats);
+      return candidates_table(vertices, repeats);
     }
     if (!std::strcmp(argv[i], "--iteration")) {
       double edge = 0.088;

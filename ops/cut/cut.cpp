@@ -196,7 +196,17 @@ void CutOperation::construct(Model& model) {
     for (size_t k = 0; k < n; ++k) ids[k] = new_id(loops[l].crossings[cap.unrolled.crossing[k]]);
     // The body edge each cap edge is sewn to runs the other way (both patches counter-clockwise).
     std::vector<double> lengths(n);
-    for (size_t k = 0; k < n; ++k) lengths[k] = pattern_length(cut_edge(ids[(k + 1) % n], ids[k]));
+    // A cross-section with no area (the model has no depth along the stroke there: a flat model, a
+    // sliver) or one whose outline runs against the cut edges (it folds) cannot close the cut.
+    const Eigen::Vector2d near = view_.to_view(world[ids[0]]).head<2>();
+    if (std::abs(signed_area(outline)) < 1e-6 * perimeter(outline) * perimeter(outline))
+      throw InputError("the cut's cross-section near " + place(near) + " has no depth to close; cut where the model is stuffed");
+    for (size_t k = 0; k < n; ++k) {
+      const BoundaryEdges::Edge* e = cut_edges.find(ids[(k + 1) % n], ids[k]);
+      if ((!e || e->sewn) && cut_edges.find(ids[k], ids[(k + 1) % n]))
+        throw InputError("the cut's cross-section near " + place(near) + " folds over itself; cut with a smoother stroke");
+      lengths[k] = pattern_length(cut_edge(ids[(k + 1) % n], ids[k]));
+    }
     cap.sized = with_edge_lengths(outline, lengths);
     const Polyline2& sized = cap.sized;
     if (!is_simple_polygon(sized))

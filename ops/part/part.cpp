@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 #include "engine/geom/mesher.hpp"
 #include "engine/op/params.hpp"
 #include "engine/query/surface_query.hpp"
@@ -401,6 +402,25 @@ FitStatus PartOperation::fit(Model& model) {
     }
   }
   return st;
+}
+
+std::array<PartCandidate, 2> part_candidates(const Model& model, const Polyline2& stroke, const View& view,
+                                             const std::string& name, const RunOptions& options) {
+  std::array<PartCandidate, 2> out;
+  out[0].kind = PartKind::Fat;
+  out[1].kind = PartKind::Thin;
+  auto build = [&](PartCandidate& c) {
+    try {
+      Model copy = model;
+      PartOperation op(stroke, view, c.kind, name);
+      c.report = run_operation(copy, op, options);
+      c.model = std::move(copy);
+    } catch (const InputError& e) {
+      c.refused = e.what();
+    }
+  };
+  par::beside([&] { build(out[0]); }, [&] { build(out[1]); });
+  return out;
 }
 
 void register_part(OperationRegistry& registry) {

@@ -9,6 +9,7 @@
 //   fat (arms, legs): docs/ops/part.md says what is built.
 // Then fitted with the engine's outline fitter (base held) so its silhouette in the op's view lies on the
 // stroke. docs/ops/part.md.
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@
 #include "engine/fit/outline_fitter.hpp"
 #include "engine/geom/polyline.hpp"
 #include "engine/op/operation.hpp"
+#include "engine/op/runner.hpp"
 #include "engine/query/surface_query.hpp"
 
 namespace plushie::ops {
@@ -55,6 +57,18 @@ class PartOperation final : public Operation {
   double size_ = 0.0;  // the stroke's bounding-box diagonal: the fit's tolerances are fractions of it
   std::optional<fit::OutlineFitter> fitter_;
 };
+
+// Both candidates of one part stroke, fat and thin, each built and fitted on its own copy of the model,
+// at once (two tasks: engine/core/parallel.hpp `beside`): what the designer offers as two thumbnails.
+// Each holds the model with that part and its report, or, where that kind is refused, why.
+struct PartCandidate {
+  PartKind kind = PartKind::Thin;
+  std::optional<Model> model;
+  OpReport report;
+  std::string refused;
+};
+std::array<PartCandidate, 2> part_candidates(const Model& model, const Polyline2& stroke, const View& view,
+                                             const std::string& name, const RunOptions& options = {});
 
 void register_part(OperationRegistry& registry);
 

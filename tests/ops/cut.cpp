@@ -12,6 +12,7 @@
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
 #include "engine/op/runner.hpp"
+#include "engine/surgery/two_sided.hpp"
 #include "ops/registry.hpp"
 #include "ops/create/create.hpp"
 #include "support/fixtures.hpp"
@@ -172,4 +173,12 @@ TEST_CASE("the shipped cut examples replay into models that keep every output ru
     for (const Patch& p : r.model.pattern.patches) caps += p.name.rfind("cut-", 0) == 0;
     CHECK(caps >= 1);
   }
+}
+
+TEST_CASE("a cut across a flat, unstuffed pillow is refused: its cross-section has no depth (a fuzz finding)") {
+  Model m = flat_pillow(test::circle(5.0, 60), 0.8);
+  const auto before = m.mesh.x;
+  ops::CutOperation cut({{-8.0, -1.0}, {8.0, -1.5}}, View{});
+  CHECK_THROWS_WITH_AS(cut.construct(m), doctest::Contains("has no depth to close"), InputError);
+  CHECK(m.mesh.x == before);
 }

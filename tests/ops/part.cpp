@@ -380,3 +380,30 @@ TEST_CASE("a fat part refuses a base over a thin part's, and the model stays as 
   CHECK_THROWS_WITH_AS(run_operation(m, fat, {}), doctest::Contains("covers the base of the thin part \"ear\""), InputError);
   CHECK(m.mesh.x == before);
 }
+
+TEST_CASE("both candidates of a part stroke computed at once give what each gives alone" * doctest::test_suite("concurrent")) {
+  const Model m = created("circle");
+  const Polyline2 stroke = hand_arch({5.6, 1.5}, {5.6, -1.5}, 5.0, 21);
+  const auto both = ops::part_candidates(m, stroke, View{}, "arm");
+  REQUIRE(both[0].kind == ops::PartKind::Fat);
+  REQUIRE(both[1].kind == ops::PartKind::Thin);
+  for (const auto& c : both) {
+    CAPTURE(c.refused);
+    REQUIRE(c.model);
+    Model alone = m;
+    ops::PartOperation op(stroke, View{}, c.kind, "arm");
+    const OpReport rep = run_operation(alone, op, {});
+    CHECK(rep.converged == c.report.converged);
+    CHECK(rep.cycles == c.report.cycles);
+    CHECK(alone.mesh.x == c.model->mesh.x);
+    CHECK(alone.mesh.z == c.model->mesh.z);
+    CHECK(pattern_json(alone) == pattern_json(*c.model));
+  }
+  CHECK(both[0].model->attachments.empty());
+  CHECK_FALSE(both[1].model->attachments.empty());
+  // A kind that is refused says why; the other is still offered.
+  const Polyline2 inward = hand_arch({5.6, -1.5}, {5.6, 1.5}, 3.0, 4);  // stays over the body
+  const auto refused = ops::part_candidates(m, inward, View{}, "arm");
+  CHECK(refused[0].refused.find("never leaves the model") != std::string::npos);
+  CHECK_FALSE(refused[1].model);
+}
