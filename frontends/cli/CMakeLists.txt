@@ -1,7 +1,7 @@
 # The demo design is compiled into the program so `plushie demo` works from any folder.
-file(READ ${PROJECT_SOURCE_DIR}/examples/bear.json PLUSHIE_DEMO_DESIGN)
+file(READ ${PROJECT_SOURCE_DIR}/examples/bear-cub.json PLUSHIE_DEMO_DESIGN)
 configure_file(demo_design.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo_design.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/bear.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/bear-cub.json)
 
 add_library(plushie_cli_lib cli.cpp ${CMAKE_CURRENT_BINARY_DIR}/demo_design.cpp)
 target_include_directories(plushie_cli_lib PUBLIC ${PROJECT_SOURCE_DIR})

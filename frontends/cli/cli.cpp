@@ -198,7 +198,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
     req.title = cmd == "demo" ? "bear" : std::filesystem::path(design_path).stem().string();
-    const std::string shown = cmd == "demo" ? "demo (examples/bear.json)" : design_path;
+    const std::string shown = cmd == "demo" ? "demo (examples/bear-cub.json)" : design_path;
     {
       std::error_code ec;
       if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) {

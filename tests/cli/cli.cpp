@@ -221,13 +221,16 @@ TEST_CASE("output folder and solver options are checked before any work") {
   CHECK(admm_report["model"]["max_stretch"].get<double>() < 0.01);  // balloon film: the limit is held
 }
 
-TEST_CASE("demo runs the shipped bear end to end") {
+TEST_CASE("demo runs the shipped bear cub end to end: its body, ears, arms, legs and flat bottom") {
   test::TempDir dir;
   const CliResult r = invoke({"demo", "--out", (dir.path / "demo").string()});
   INFO(r.err);
   CHECK(r.code == 0);
   const auto report = nlohmann::json::parse(test::read_file(dir.path / "demo" / "report.json"));
-  CHECK(report["ops"][0]["converged"] == true);
+  REQUIRE(report["ops"].size() == 8);
+  for (const auto& op : report["ops"]) CHECK(op["converged"] == true);
+  const auto pattern = nlohmann::json::parse(test::read_file(dir.path / "demo" / "pattern.json"));
+  CHECK(pattern["marks"].size() >= 2);  // where the ears are sewn on
   CHECK(report["model"]["max_stretch"].get<double>() < 0.035);
 }
 
