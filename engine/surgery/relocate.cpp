@@ -54,4 +54,19 @@ std::map<int32_t, int32_t> first_faces(const Pattern& pattern) {
   return out;
 }
 
+std::vector<int32_t> face_origin(const Pattern& old, const std::vector<PatchMap>& cut, const std::vector<PatchMap>& split,
+                                 const Pattern& now) {
+  const std::map<int32_t, int32_t> old_face_start = first_faces(old);
+  std::vector<int32_t> origin;
+  for (size_t pi = 0; pi < now.patches.size(); ++pi) {
+    if (pi >= cut.size() || pi >= split.size()) {
+      origin.insert(origin.end(), static_cast<size_t>(now.patches[pi].num_triangles()), -1);
+      continue;
+    }
+    const int32_t start = old_face_start.at(cut[pi].old_id);
+    for (int32_t t : split[pi].triangle_from) origin.push_back(start + cut[pi].triangle_from[t]);
+  }
+  return origin;
+}
+
 }  // namespace plushie

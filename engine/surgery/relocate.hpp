@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "engine/core/model.hpp"
+#include "engine/surgery/patch_map.hpp"
 
 namespace plushie {
 
@@ -34,5 +35,11 @@ Eigen::Vector3d world_on(const Model& model, const Patch& patch, const std::arra
 // Per patch id, the index of its first face in the model's SimMesh (Model::compile puts the faces in the
 // patches' order): new faces name old ones so in SimMesh::face_origin.
 std::map<int32_t, int32_t> first_faces(const Pattern& pattern);
+
+// SimMesh::face_origin for a pattern made from `old` by a cut (cut_pattern's maps) and then a split
+// (split_boundary_edges' maps): per face of `now`, the old face it lies in; -1 for the faces of the patches
+// added after those (a cut's caps, a part's pieces).
+std::vector<int32_t> face_origin(const Pattern& old, const std::vector<PatchMap>& cut, const std::vector<PatchMap>& split,
+                                 const Pattern& now);
 
 }  // namespace plushie

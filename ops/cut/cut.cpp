@@ -303,16 +303,7 @@ void CutOperation::construct(Model& model) {
 
   // The old faces under the kept ones (through both maps), none under the caps': the solver's stress
   // carries over.
-  const std::map<int32_t, int32_t> old_face_start = first_faces(model.pattern);
-  std::vector<int32_t> origin;
-  for (size_t pi = 0; pi < pattern.patches.size(); ++pi) {
-    if (pi >= cut.patches.size()) {
-      origin.insert(origin.end(), static_cast<size_t>(pattern.patches[pi].num_triangles()), -1);
-      continue;
-    }
-    const int32_t start = old_face_start.at(cut.patches[pi].old_id);
-    for (int32_t t : split.patches[pi].triangle_from) origin.push_back(start + cut.patches[pi].triangle_from[t]);
-  }
+  std::vector<int32_t> origin = face_origin(model.pattern, cut.patches, split.patches, pattern);
   model.pattern = std::move(pattern);
   model.attachments.clear();
   for (Attachment a : attached) {

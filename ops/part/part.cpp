@@ -361,8 +361,12 @@ void PartOperation::construct_thin(Model& model) {
   for (int32_t f = 0; f < old_faces; ++f) model.mesh.face_origin[f] = f;
   model.mesh.face_stress = stress;
 
-  // The fit: the front's rim from one end of the base round the stroke to the other, the base held, the
-  // back the front's mirror; the target the stroke in the run's order.
+  start_fit(model, base_vertices, reversed, /*two_way=*/true);
+}
+
+void PartOperation::start_fit(Model& model, const std::vector<int32_t>& base_vertices, bool reversed, bool two_way) {
+  // The front's rim from one end of the base round the stroke to the other, the base held, the back the
+  // front's mirror; the target the stroke in the run's order.
   const Patch& front = model.pattern.patch(front_id_);
   const auto loops = front.boundary_loops();
   const std::vector<int32_t>& loop = loops.front();
@@ -385,6 +389,7 @@ void PartOperation::construct_thin(Model& model) {
   if (reversed) std::reverse(target.begin(), target.end());
   fit::FitParams params;
   params.remesh_below = 0.0;  // a step that cannot be applied ends the fit
+  params.two_way = two_way;
   fitter_.emplace(target, false, view_, params, size_);
   fitter_->set_run(model, std::move(run));
 }
@@ -748,17 +753,8 @@ void PartOperation::construct_fat(Model& model) {
   for (int32_t i : sewn_back.new_vertices) world.push_back(in_plane(pm.vertices[i]));
 
   // The body's faces under the kept ones, through both maps; the part's are new.
-  const std::map<int32_t, int32_t> old_face_start = first_faces(model.pattern);
-  std::vector<int32_t> origin;
   Pattern& pattern = sewn_back.pattern;
-  for (size_t pi = 0; pi < pattern.patches.size(); ++pi) {
-    if (pi >= cut.patches.size()) {
-      origin.insert(origin.end(), static_cast<size_t>(pattern.patches[pi].num_triangles()), -1);
-      continue;
-    }
-    const int32_t start = old_face_start.at(cut.patches[pi].old_id);
-    for (int32_t t : split.patches[pi].triangle_from) origin.push_back(start + cut.patches[pi].triangle_from[t]);
-  }
+  std::vector<int32_t> origin = face_origin(model.pattern, cut.patches, split.patches, pattern);
   // Thin parts elsewhere keep their attachments, renumbered.
   std::vector<int32_t> new_vertex(static_cast<size_t>(nv), -1);
   for (int32_t v = 0; v < n3_cut; ++v)
@@ -786,35 +782,9 @@ void PartOperation::construct_fat(Model& model) {
   if (const std::string problem = model.validity_problem(); !problem.empty())
     throw std::logic_error("part: the fat part breaks an invariant: " + problem);
 
-  // The fit: the front's rim from P0's end of the base round the stroke to P1's, the base held, the back
-  // its mirror; the target the stroke in the run's order.
-  const Patch& fitted = model.pattern.patch(front_id_);
-  const auto loops = fitted.boundary_loops();
-  const std::vector<int32_t>& rim = loops.front();
-  const size_t n = rim.size();
-  std::vector<uint8_t> on_base(static_cast<size_t>(fitted.num_vertices()), 0);
-  for (int32_t v : base_vertex) on_base[v] = 1;
-  size_t start = 0;
-  for (size_t k = 0; k < n; ++k)
-    if (on_base[rim[k]] && !on_base[rim[(k + 1) % n]]) start = k;
-  fit::FitRun run;
-  run.patch = front_id_;
-  run.mirror_patch = back_id_;
-  run.closed = false;
-  for (size_t j = 0; j <= n; ++j) {
-    const int32_t v = rim[(start + j) % n];
-    run.vertices.push_back(v);
-    if (j > 0 && on_base[v]) break;
-  }
-  Polyline2 target = stroke_;
-  if (reversed) std::reverse(target.begin(), target.end());
-  fit::FitParams params;
-  params.remesh_below = 0.0;
-  // One way: near its base the stroke runs over the body's own silhouette, where the part's rim meets
-  // the hole behind it and cannot follow.
-  params.two_way = false;
-  fitter_.emplace(target, false, view_, params, size_);
-  fitter_->set_run(model, std::move(run));
+  // The fit one way: near its base the stroke runs over the body's own silhouette, where the part's rim
+  // meets the hole behind it and cannot follow.
+  start_fit(model, base_vertex, reversed, /*two_way=*/false);
 }
 
 }  // namespace plushie::ops

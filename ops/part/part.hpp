@@ -48,6 +48,8 @@ class PartOperation final : public Operation {
   Placement place_ends(const Model& model, const SurfaceQuery& seen) const;
   void construct_thin(Model& model);
   void construct_fat(Model& model);
+  // The fit of the front's stroke side (the base held), the back its mirror.
+  void start_fit(Model& model, const std::vector<int32_t>& base_vertices, bool reversed, bool two_way);
 
   Polyline2 stroke_;  // view-plane cm, as drawn (repeated points dropped)
   View view_;

@@ -16,11 +16,15 @@
 #include "ops/registry.hpp"
 #include "ops/create/create.hpp"
 #include "support/fixtures.hpp"
+#include "support/created.hpp"
 #include "support/hand_drawn.hpp"
 
 using namespace plushie;
 
 namespace {
+
+using test::check_outputs;
+using test::created;
 
 // A straight stroke from a to b as a hand draws it: uneven spacing, a wandering hand (0.3% of its
 // length), ends running past a and b.
@@ -38,16 +42,6 @@ Polyline2 hand_line(Eigen::Vector2d a, Eigen::Vector2d b, unsigned seed) {
   return pts;
 }
 
-Model created(const std::string& shape, double vertices = 0.0) {
-  const auto shapes = test::hand_drawn_shapes();
-  const auto it = std::find_if(shapes.begin(), shapes.end(), [&](const auto& s) { return s.name == shape; });
-  const Polyline2 stroke = test::hand_drawn(*it);
-  Model m;
-  if (vertices > 0) m.edge_length = test::edge_length_for(stroke, vertices);
-  ops::CreateOperation op(stroke, View{});
-  REQUIRE(run_operation(m, op, {}).converged);
-  return m;
-}
 
 double size_of(const Model& m) {
   Eigen::AlignedBox3d box;
@@ -55,13 +49,6 @@ double size_of(const Model& m) {
   return box.diagonal().norm();
 }
 
-void check_outputs(const Model& m) {
-  CHECK(m.validity_problem() == "");
-  CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
-  CHECK(m.pattern.max_seam_mismatch() <= 0.01);
-  CHECK(m.mesh.all_finite());
-  CHECK(m.mesh.volume() > 0);
-}
 
 }  // namespace
 

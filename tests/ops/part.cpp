@@ -20,11 +20,15 @@
 #include "ops/registry.hpp"
 #include "ops/cut/cut.hpp"
 #include "support/fixtures.hpp"
+#include "support/created.hpp"
 #include "support/hand_drawn.hpp"
 
 using namespace plushie;
 
 namespace {
+
+using test::check_outputs;
+using test::created;
 
 // An arch from a to b as a hand draws it: rising `height` across the line between them, uneven spacing,
 // a wandering hand (0.5% of its length), a small hook at its start.
@@ -45,23 +49,7 @@ Polyline2 hand_arch(Eigen::Vector2d a, Eigen::Vector2d b, double height, unsigne
   return pts;
 }
 
-Model created(const std::string& shape, double vertices = 0.0) {
-  const auto shapes = test::hand_drawn_shapes();
-  const auto it = std::find_if(shapes.begin(), shapes.end(), [&](const auto& s) { return s.name == shape; });
-  const Polyline2 stroke = test::hand_drawn(*it);
-  Model m;
-  if (vertices > 0) m.edge_length = test::edge_length_for(stroke, vertices);
-  ops::CreateOperation op(stroke, View{});
-  REQUIRE(run_operation(m, op, {}).converged);
-  return m;
-}
 
-void check_outputs(const Model& m) {
-  CHECK(m.validity_problem() == "");
-  CHECK(m.mesh.max_stretch() <= 0.03 + 1e-6);
-  CHECK(m.pattern.max_seam_mismatch() <= 0.01);
-  CHECK(m.mesh.volume() > 0);
-}
 
 // Every attached vertex sits on its body triangle, which is a triangle of the body's patches.
 void check_attached(const Model& m, const std::string& part) {
