@@ -113,6 +113,25 @@ Polyline2 pocket_side(Polyline2 drawn, double& width) {
   return stroke_side;
 }
 
+// A part's outline (the stroke side, then the base) meshed: turned counter-clockwise (`reversed` says
+// whether it was), refused when it crosses itself, encloses almost nothing, or is too large to mesh.
+PlanarMesh mesh_part(Polyline2& outline, double pattern_edge, bool& reversed) {
+  reversed = signed_area(outline) < 0;
+  if (reversed) std::reverse(outline.begin(), outline.end());
+  if (!is_simple_polygon(outline))
+    throw InputError("the part stroke folds back over its own base line; draw it out from the body and back");
+  const double area = std::abs(signed_area(outline));
+  if (area < 4.0 * pattern_edge * pattern_edge)
+    throw InputError("the part encloses almost no area at this edge length; draw it larger or set a smaller edge_length");
+  const double estimate = 8.0 * area / (std::sqrt(3.0) * pattern_edge * pattern_edge);
+  if (estimate > params::kMaxVertices) throw InputError("the part is too large for the pattern at this edge length");
+  try {
+    return mesh_polygon(outline, pattern_edge, static_cast<size_t>(estimate + 4.0 * static_cast<double>(outline.size()) + 1000));
+  } catch (const std::exception& e) {
+    throw InputError(std::string("the part could not be meshed (") + e.what() + "); draw it with a smoother stroke");
+  }
+}
+
 }  // namespace
 
 PartOperation::PartOperation(Polyline2 stroke, View view, PartKind kind, std::string name)
@@ -277,27 +296,7 @@ void PartOperation::construct_thin(Model& model) {
   Polyline2 outline = resample_open(stroke_side, pattern_edge);
   for (int k = n_base - 1; k >= 1; --k) outline.emplace_back(base_x[k], 0.0);
   bool reversed = false;
-  if (signed_area(outline) < 0) {
-    std::reverse(outline.begin(), outline.end());
-    reversed = true;
-  }
-  if (!is_simple_polygon(outline))
-    throw InputError("the part stroke folds back over its own base line; draw it out from the body and back");
-  const double area = std::abs(signed_area(outline));
-  if (area < 4.0 * pattern_edge * pattern_edge)
-    throw InputError("the part encloses almost no area at this edge length; draw it larger or set a smaller edge_length");
-  PlanarMesh pm;
-  try {
-    const size_t budget = static_cast<size_t>(std::min<double>(
-        params::kMaxVertices, 8.0 * area / (std::sqrt(3.0) * pattern_edge * pattern_edge) + 4.0 * outline.size() + 1000));
-    if (8.0 * area / (std::sqrt(3.0) * pattern_edge * pattern_edge) > params::kMaxVertices)
-      throw InputError("the part is too large for the pattern at this edge length");
-    pm = mesh_polygon(outline, pattern_edge, budget);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(std::string("the part could not be meshed (") + e.what() + "); draw it with a smoother stroke");
-  }
+  const PlanarMesh pm = mesh_part(outline, pattern_edge, reversed);
   front_id_ = model.pattern.next_patch_id;
   back_id_ = front_id_ + 1;
   TwoSided sides = make_two_sided(pm, front_id_, back_id_);
@@ -591,24 +590,7 @@ void PartOperation::construct_fat(Model& model) {
   Polyline2 outline = resample_open(side, pattern_edge);
   for (auto it = places.rbegin(); it != places.rend(); ++it) outline.emplace_back(x0 + *it, 0.0);
   bool reversed = false;
-  if (signed_area(outline) < 0) {
-    std::reverse(outline.begin(), outline.end());
-    reversed = true;
-  }
-  if (!is_simple_polygon(outline))
-    throw InputError("the part stroke folds back over its own base line; draw it out from the body and back");
-  PlanarMesh pm;
-  try {
-    const double area = std::abs(signed_area(outline));
-    if (8.0 * area / (std::sqrt(3.0) * pattern_edge * pattern_edge) > params::kMaxVertices)
-      throw InputError("the part is too large for the pattern at this edge length");
-    pm = mesh_polygon(outline, pattern_edge,
-                      static_cast<size_t>(8.0 * area / (std::sqrt(3.0) * pattern_edge * pattern_edge) + 4.0 * outline.size() + 1000));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(std::string("the part could not be meshed (") + e.what() + "); draw it with a smoother stroke");
-  }
+  const PlanarMesh pm = mesh_part(outline, pattern_edge, reversed);
   // The base's points as meshed (the mesher may add some between the hole's): each is a place on both
   // halves of the hole.
   std::vector<double> place_x;  // as meshed: the keys the base vertices are found by
