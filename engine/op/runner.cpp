@@ -136,13 +136,12 @@ OpReport run_operation(Model& document, Operation& op, const RunOptions& options
           progress.at_equilibrium = false;
         }
       }
+      // Decided before the baton passes: once it has, the next node may already be writing the progress.
+      const bool at_equilibrium = progress.at_equilibrium;
+      if (at_equilibrium) follow_rounds = 0;
       Baton::pass();
-      if (progress.at_equilibrium) {
-        follow_rounds = 0;
-        std::get<1>(out).try_put(s);
-      } else {
-        std::get<0>(out).try_put(s);
-      }
+      if (at_equilibrium) std::get<1>(out).try_put(s);
+      else std::get<0>(out).try_put(s);
     } catch (...) {
       failure = std::current_exception();
     }
