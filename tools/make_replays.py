@@ -11,6 +11,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CX, CY, CM = 396.5, 365.0, 0.06
 
 
+def thumbnail(i, n=2):
+    """The centre of thumbnail i of n (designer::layout_thumbnails for this window's 3D view)."""
+    vx, vy, vw, vh = 0, 36, 793, 658
+    margin = 10
+    side = max(32, min(200, vh // 3, (vw - margin) // n - margin))
+    x = vx + vw - (n - i) * (side + margin)
+    return [x + side / 2, vy + margin + side / 2]
+
+
 def px(x, y):
     return [round(CX + x / CM, 2), round(CY - y / CM, 2)]
 
@@ -86,7 +95,10 @@ def main():
         {"wait": "idle"},
         {"stroke": cub_ears[0]},
         {"wait": "idle"},
+        {"click": thumbnail(1)},  # the thin suggestion
+        {"wait": "idle"},
         {"stroke": cub_ears[1]},
+        {"click": thumbnail(1)},  # chosen while both still inflate
         {"wait": "idle"},
         {"stroke": cub_cut},
         {"wait": "idle"},
@@ -94,6 +106,21 @@ def main():
         {"key": "Z", "ctrl": True, "shift": True},
         {"wait": "idle"},
         {"frames": 2},
+    ])
+    # The part's two suggestions (docs/ops/part.md, run from docs/images/): an arm drawn on the cub, both
+    # suggestions in their thumbnails, then the fat one kept.
+    cub_arm = [px(x, y + shift) for x, y in next(op for op in cub if op.get("kind") == "fat")["stroke"]]
+    write("bear-cub-parts.json", [
+        {"stroke": cub_body},
+        {"wait": "idle"},
+        {"stroke": cub_arm},
+        {"wait": "idle"},
+        {"frames": 3},
+        {"screenshot": "designer-part-choice.png"},
+        {"click": thumbnail(0)},
+        {"wait": "idle"},
+        {"frames": 3},
+        {"screenshot": "designer-part-kept.png"},
     ])
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))
 

@@ -46,7 +46,38 @@ bool Controller::over_seam(const Eigen::Vector2d& px) const {
   return !over_model(px);
 }
 
+std::vector<Viewport> layout_thumbnails(const Viewport& view3d, size_t n) {
+  std::vector<Viewport> out;
+  if (n == 0) return out;
+  const int margin = 10;
+  const int side = std::max(32, std::min({200, view3d.height / 3, (view3d.width - margin) / static_cast<int>(n) - margin}));
+  for (size_t i = 0; i < n; ++i) {
+    const int x = view3d.x + view3d.width - static_cast<int>(n - i) * (side + margin);
+    out.push_back({x, view3d.y + margin, side, side});
+  }
+  return out;
+}
+
+bool Controller::click_thumbnail(const Eigen::Vector2d& px) {
+  const auto offered = session_.candidates();
+  const auto boxes = layout_thumbnails(view3d, offered.size());
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    if (!boxes[i].contains(px)) continue;
+    if (session_.choose(i)) {
+      status_ = "part: keeping the " + offered[i].label + " one" + (offered[i].finished ? "." : " (inflating...)");
+    } else {
+      status_ = "part: the " + offered[i].label + " suggestion cannot be kept: " + offered[i].message;
+    }
+    return true;
+  }
+  return false;
+}
+
 void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
+  if (session_.offering()) {
+    status_ = "Choose one of the two parts first (click its picture), or press Esc for neither.";
+    return;
+  }
   std::vector<bool> on(stroke.size());
   if (!doc_.empty()) {
     // The engine's query, as an operation replayed from the design file asks it: one projection for the
@@ -72,10 +103,17 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
     pts.push_back({xy.x(), xy.y()});
   }
   nlohmann::json op = {{"op", gesture_name(g.kind)}, {"stroke", pts}};
-  // A part is offered as a thin one: fat parts are not built yet (docs/ops/part.md).
-  if (g.kind == GestureKind::Part) op["kind"] = "thin";
   if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
     op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
+  if (g.kind == GestureKind::Part) {
+    // Both readings of the stroke at once (paper, Figure 4); the design records the one kept.
+    nlohmann::json fat = op, thin = op;
+    fat["kind"] = "fat";
+    thin["kind"] = "thin";
+    session_.offer({std::move(fat), std::move(thin)});
+    status_.clear();  // the status line shows the offer's state
+    return;
+  }
   session_.submit(std::move(op));
   status_ = std::string(gesture_name(g.kind)) + ": inflating...";
 }
@@ -83,11 +121,11 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
 // Undo or redo while an operation runs takes back that operation (and what is queued) instead: true
 // when there was one to cancel. Finished results are committed first, so they can be undone.
 bool Controller::cancel_running() {
-  if (!session_.busy()) return false;
+  if (!session_.busy() && !session_.offering()) return false;
   session_.poll();
-  const bool running = session_.busy();
+  const bool offered = session_.offering(), running = session_.busy() || offered;
   session_.cancel_all();
-  if (running) status_ = "Cancelled.";
+  if (running) status_ = offered ? "Took neither part." : "Cancelled.";
   return running;
 }
 
@@ -137,6 +175,7 @@ void Controller::handle(const InputEvent& e) {
       if (!view3d.contains(e.pos)) return;
       last_ = e.pos;
       if (e.button == MouseButton::Left) {
+        if (session_.offering() && click_thumbnail(e.pos)) return;
         drag_ = Drag::Stroke;
         stroke_.assign(1, e.pos);
       } else if (e.button == MouseButton::Middle || (e.mods & kModShift)) {
@@ -178,9 +217,9 @@ void Controller::handle(const InputEvent& e) {
         if (doc_.path.empty()) status_ = "Choose a file name in the toolbar's Save box first.";
         else save(doc_.path);
       } else if (e.key == kKeyEscape) {
-        if (session_.busy()) {
+        if (session_.busy() || session_.offering()) {
+          status_ = session_.offering() ? "Took neither part." : "Cancelled.";
           session_.cancel_all();
-          status_ = "Cancelled.";
         }
         stroke_.clear();
         drag_ = Drag::None;

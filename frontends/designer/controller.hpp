@@ -3,7 +3,9 @@
 // unit-tested and replayed without a screen (the GLFW frontend only translates its callbacks into
 // InputEvents and draws what the controller and the document hold).
 //
-//   left drag in the 3D view    sketch a stroke; on release it is classified (gesture.hpp) and submitted
+//   left drag in the 3D view    sketch a stroke; on release it is classified (gesture.hpp) and submitted;
+//                               a part is offered as two suggestions (fat, thin) shown as thumbnails:
+//                               a click on one keeps it, Esc (or undo) takes neither
 //   right drag                  orbit          middle drag, or shift + right drag: pan
 //   wheel                       zoom about the cursor
 //   Ctrl+Z / Ctrl+Shift+Z       undo / redo    Ctrl+S: save     Esc: cancel the running operation
@@ -46,6 +48,10 @@ inline Viewport layout_view3d(int width, int height, double split = 0.62) {
   return {0, kToolbarHeight, static_cast<int>(split * width), std::max(1, height - kToolbarHeight - kStatusHeight)};
 }
 
+// Where the thumbnails of an offer's n alternatives are drawn and clicked: squares side by side in the 3D
+// view's top right corner.
+std::vector<Viewport> layout_thumbnails(const Viewport& view3d, size_t n);
+
 // An image path as the document keeps it: absolute, from the current folder when relative.
 std::string image_path(const std::string& typed);
 
@@ -86,6 +92,7 @@ class Controller {
  private:
   enum class Drag { None, Stroke, Orbit, Pan };
   bool cancel_running();
+  bool click_thumbnail(const Eigen::Vector2d& px);  // true when px was on one (the click is used)
   std::vector<std::vector<Eigen::Vector2d>> seam_lines() const;
 
   Document& doc_;

@@ -115,6 +115,9 @@ ReplayScript parse_replay(std::string_view text) {
         else if (name != "right") throw InputError(p + ".button: not \"left\", \"right\" or \"middle\"");
       }
       add_drag(s, read_points(e["drag"], p + ".drag"), b, read_flag(e, "shift", p) ? kModShift : 0);
+    } else if (e.contains("click")) {
+      params::check_fields(e, {"click"}, p);
+      add_drag(s, {read_point(e["click"], p + ".click")}, MouseButton::Left, 0);
     } else if (e.contains("scroll")) {
       params::check_fields(e, {"scroll", "at"}, p);
       InputEvent in;
@@ -180,7 +183,7 @@ ReplayScript parse_replay(std::string_view text) {
       st.path = b.get<std::string>();
       s.steps.push_back(st);
     } else {
-      throw InputError(p + ": not an event (stroke, drag, scroll, key, wait, frames, screenshot, texture, dialog or press)");
+      throw InputError(p + ": not an event (stroke, drag, click, scroll, key, wait, frames, screenshot, texture, dialog or press)");
     }
     if (s.steps.size() > kMaxSteps) throw InputError(p + ": more than 200000 events in all");
   }

@@ -6,6 +6,7 @@
 //   {"plushie-replay": 1, "window": [W, H], "events": [
 //      {"stroke": [[x, y], ...]},                       left-button stroke, window pixels
 //      {"drag": [[x, y], ...], "button": "right", "shift": false},
+//      {"click": [x, y]},                               a left-button press and release (a thumbnail)
 //      {"scroll": 2, "at": [x, y]},
 //      {"key": "Z", "ctrl": true, "shift": true},       one character, "Escape" or "F1"
 //      {"wait": "idle"},                                until the running operations are done

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "engine/core/error.hpp"
+#include "engine/core/parallel.hpp"
 
 namespace plushie::designer {
 
@@ -28,14 +29,80 @@ Session::~Session() {
 
 void Session::submit(nlohmann::json op) {
   std::lock_guard lock(mu_);
+  take_base_locked();
+  queue_.push_back({{std::move(op)}, nullptr, generation_});
+  cv_.notify_all();
+}
+
+void Session::offer(std::vector<nlohmann::json> alternatives) {
+  if (alternatives.empty()) return;
+  std::lock_guard lock(mu_);
+  take_base_locked();
+  auto o = std::make_shared<Offer>();
+  o->generation = generation_;
+  o->ops = alternatives;
+  o->shapes.resize(alternatives.size());
+  o->cancel = std::make_unique<std::atomic<bool>[]>(alternatives.size());
+  o->results.resize(alternatives.size());
+  offer_ = o;
+  queue_.push_back({std::move(alternatives), std::move(o), generation_});
+  cv_.notify_all();
+}
+
+void Session::take_base_locked() {
   const bool fresh = (!running_ && queue_.empty() && results_.empty()) || base_generation_ != generation_;
   if (fresh) {
     base_ = doc_.model();  // copied on the UI thread, the only one that changes the document
     base_ops_ = doc_.state().design.ops.size();
     base_generation_ = generation_;
   }
-  queue_.push_back({std::move(op), generation_});
-  cv_.notify_all();
+}
+
+bool Session::offering() const {
+  std::lock_guard lock(mu_);
+  return offer_ != nullptr;
+}
+
+std::vector<CandidateView> Session::candidates() const {
+  std::lock_guard lock(mu_);
+  std::vector<CandidateView> out;
+  if (!offer_) return out;
+  for (size_t i = 0; i < offer_->ops.size(); ++i) {
+    CandidateView c;
+    const auto& op = offer_->ops[i];
+    c.label = op.contains("kind") && op["kind"].is_string() ? op["kind"].get<std::string>() : op_name(op);
+    c.op = op;
+    c.shape = offer_->shapes[i];
+    if (const auto& r = offer_->results[i]) {
+      c.finished = true;
+      c.usable = r->model.has_value();
+      c.message = r->message;
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+bool Session::choose(size_t i) {
+  std::lock_guard lock(mu_);
+  if (!offer_ || i >= offer_->ops.size() || offer_->chosen) return false;
+  if (offer_->results[i] && !offer_->results[i]->model) return false;
+  offer_->chosen = i;
+  for (size_t j = 0; j < offer_->ops.size(); ++j)
+    if (j != i) offer_->cancel[j] = true;
+  const bool all_ended = std::all_of(offer_->results.begin(), offer_->results.end(), [](const auto& r) { return r.has_value(); });
+  if (all_ended) commit_choice_locked();
+  return true;
+}
+
+void Session::commit_choice_locked() {
+  Result& r = *offer_->results[*offer_->chosen];
+  if (r.model && r.generation == base_generation_) {
+    base_ = *r.model;
+    ++base_ops_;
+  }
+  results_.push_back(std::move(r));
+  offer_.reset();
 }
 
 void Session::cancel_all() {
@@ -43,6 +110,10 @@ void Session::cancel_all() {
   queue_.clear();
   ++generation_;
   if (running_) cancel_ = true;
+  if (offer_) {
+    for (size_t j = 0; j < offer_->ops.size(); ++j) offer_->cancel[j] = true;
+    offer_.reset();
+  }
 }
 
 bool Session::busy() const {
@@ -85,6 +156,42 @@ std::vector<std::string> Session::wait_idle() {
   return poll();
 }
 
+std::string Session::op_name(const nlohmann::json& op) {
+  return op.is_object() && op.contains("op") && op["op"].is_string() ? op["op"].get<std::string>() : "?";
+}
+
+Session::Result Session::run_one(Model& model, const nlohmann::json& op, size_t index, std::atomic<bool>* cancel,
+                                 const std::function<void(std::shared_ptr<LiveShape>)>& publish) {
+  RunOptions opt = options_;
+  opt.cancel = cancel;
+  std::string name = op_name(op);
+  if (op.is_object() && op.contains("kind") && op["kind"].is_string()) name += " (" + op["kind"].get<std::string>() + ")";
+  opt.on_shape = [&](const Model& m, const RunProgress& p) {
+    auto shape = std::make_shared<LiveShape>();
+    shape->mesh = m.mesh;
+    shape->origin = m.origin;
+    shape->progress = p;
+    shape->op = name;
+    publish(std::move(shape));
+  };
+  Result res;
+  res.op = op;
+  try {
+    res.report = run_design_op(model, op, index, registry_, opt);
+    std::ostringstream line;
+    line << name << ": " << (res.report.converged ? "converged" : "did not converge") << " after "
+         << res.report.iterations << " fit iterations, " << static_cast<long>(res.report.wall_ms) << " ms";
+    if (!res.report.note.empty()) line << "; " << res.report.note;
+    res.message = line.str();
+    res.model = std::move(model);
+  } catch (const Cancelled&) {
+    res.message = name + ": cancelled";
+  } catch (const std::exception& e) {
+    res.message = e.what();
+  }
+  return res;
+}
+
 void Session::worker() {
   for (;;) {
     Job job;
@@ -101,40 +208,45 @@ void Session::worker() {
       model = *base_;
       index = base_ops_;
     }
-    RunOptions opt = options_;
-    opt.cancel = &cancel_;
-    const std::string name =
-        job.op.is_object() && job.op.contains("op") && job.op["op"].is_string() ? job.op["op"].get<std::string>() : "?";
-    opt.on_shape = [&](const Model& m, const RunProgress& p) {
-      auto shape = std::make_shared<LiveShape>();
-      shape->mesh = m.mesh;
-      shape->origin = m.origin;
-      shape->progress = p;
-      shape->op = name;
+    // One core stays with the window: the solver's arena is one thread short of the machine (the
+    // result does not depend on the thread count).
+    const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+    tbb::task_arena arena(threads);
+    if (const std::shared_ptr<Offer> offer = job.offer) {
+      // Every alternative at once, each on its own copy of the model (par::beside halves the list).
+      std::function<void(size_t, size_t)> run_range = [&](size_t lo, size_t hi) {
+        if (hi - lo == 1) {
+          Model copy = model;
+          Result r = run_one(copy, job.ops[lo], index, &offer->cancel[lo], [&, lo](std::shared_ptr<LiveShape> s) {
+            std::lock_guard lock(mu_);
+            s->serial = ++serial_;
+            offer->shapes[lo] = std::move(s);
+          });
+          r.generation = job.generation;
+          std::lock_guard lock(mu_);
+          offer->results[lo] = std::move(r);
+          return;
+        }
+        const size_t mid = lo + (hi - lo) / 2;
+        par::beside([&] { run_range(lo, mid); }, [&] { run_range(mid, hi); });
+      };
+      arena.execute([&] { run_range(0, job.ops.size()); });
       std::lock_guard lock(mu_);
-      shape->serial = ++serial_;
-      live_ = std::move(shape);
-    };
-    Result res;
-    res.op = job.op;
-    res.generation = job.generation;
-    try {
-      // One core stays with the window: the solver's arena is one thread short of the machine (the
-      // result does not depend on the thread count).
-      const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
-      tbb::task_arena arena(threads);
-      arena.execute([&] { res.report = run_design_op(model, job.op, index, registry_, opt); });
-      std::ostringstream line;
-      line << name << ": " << (res.report.converged ? "converged" : "did not converge") << " after "
-           << res.report.iterations << " fit iterations, " << static_cast<long>(res.report.wall_ms) << " ms";
-      if (!res.report.note.empty()) line << "; " << res.report.note;
-      res.message = line.str();
-      res.model = std::move(model);
-    } catch (const Cancelled&) {
-      res.message = name + ": cancelled";
-    } catch (const std::exception& e) {
-      res.message = e.what();
+      // Chosen while it ran: committed now; otherwise the offer waits for choose() or cancel_all().
+      if (offer_ == offer && offer->chosen) commit_choice_locked();
+      running_ = false;
+      idle_cv_.notify_all();
+      continue;
     }
+    Result res;
+    arena.execute([&] {
+      res = run_one(model, job.ops.front(), index, &cancel_, [&](std::shared_ptr<LiveShape> s) {
+        std::lock_guard lock(mu_);
+        s->serial = ++serial_;
+        live_ = std::move(s);
+      });
+    });
+    res.generation = job.generation;
     std::lock_guard lock(mu_);
     live_.reset();
     if (res.model) {

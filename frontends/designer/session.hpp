@@ -4,12 +4,17 @@
 // the shape of the running operation is published after every chunk of solver steps so the views can show
 // the model inflating (the paper's test users preferred to watch it).
 //
-// Threads: submit/cancel/poll/live are called by the UI thread; the worker runs run_design_op (whose
+// A gesture with two readings (a part: fat or thin, the paper's Figure 4) is offered instead of submitted:
+// every alternative runs at once, each on its own copy of the model with its own live shape, and none
+// reaches the document until the UI thread chooses one (choose), or neither (cancel_all).
+//
+// Threads: submit/offer/choose/cancel/poll/live are called by the UI thread; the worker runs run_design_op (whose
 // simulation is itself parallel through oneTBB) on a copy of the document's model. The document is only
 // changed by poll(), on the UI thread, so drawing it never races with the solver.
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -30,6 +35,16 @@ struct LiveShape {
   uint64_t serial = 0;     // increases with every publication
 };
 
+// One alternative of an offer as the thumbnails show it.
+struct CandidateView {
+  std::string label;                       // the alternative's "kind" (or its op name)
+  nlohmann::json op;                       // the alternative as the design would record it
+  std::shared_ptr<const LiveShape> shape;  // the newest shape: inflating, or its final one
+  bool finished = false;                   // its run ended (succeeded or refused)
+  bool usable = false;                     // finished with a model that can be chosen
+  std::string message;                     // when finished: its report line, or why it was refused
+};
+
 class Session {
  public:
   Session(Document& doc, const OperationRegistry& registry, RunOptions options = {});
@@ -38,6 +53,15 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   void submit(nlohmann::json op);  // queued behind what is running
+  // Queues alternatives of one gesture, run at once when their turn comes; the results wait for choose.
+  // Nothing may be submitted or offered while an offer is open (offering()).
+  void offer(std::vector<nlohmann::json> alternatives);
+  bool offering() const;  // an offer is queued, running or waiting for a choice
+  std::vector<CandidateView> candidates() const;  // the open offer's alternatives (empty: none)
+  // Takes alternative i: committed to the document by the next poll once it has finished (a choice made
+  // while it runs cancels the others at once). False, with nothing changed, when i is out of range or
+  // that alternative was refused.
+  bool choose(size_t i);
   // Cancels the running operation and drops the queue without waiting: the worker stops at its next
   // chunk, and nothing submitted before this call reaches the document.
   void cancel_all();
@@ -50,8 +74,10 @@ class Session {
   std::vector<std::string> wait_idle();
 
  private:
+  struct Offer;
   struct Job {
-    nlohmann::json op;
+    std::vector<nlohmann::json> ops;  // one, or the alternatives of an offer
+    std::shared_ptr<Offer> offer;  // set for an offer
     uint64_t generation = 0;
   };
   struct Result {
@@ -61,7 +87,21 @@ class Session {
     OpReport report;
     std::string message;
   };
+  // The open offer: per alternative its op, live shape, cancel flag and result; chosen once picked.
+  struct Offer {
+    uint64_t generation = 0;
+    std::vector<nlohmann::json> ops;
+    std::vector<std::shared_ptr<const LiveShape>> shapes;
+    std::unique_ptr<std::atomic<bool>[]> cancel;  // one per alternative
+    std::vector<std::optional<Result>> results;  // set when that alternative's run has ended
+    std::optional<size_t> chosen;
+  };
   void worker();
+  Result run_one(Model& model, const nlohmann::json& op, size_t index, std::atomic<bool>* cancel,
+                 const std::function<void(std::shared_ptr<LiveShape>)>& publish);
+  void commit_choice_locked();
+  void take_base_locked();  // the model the next job starts from, when nothing before it is pending
+  static std::string op_name(const nlohmann::json& op);  // moves the chosen, finished alternative to results_
 
   Document& doc_;
   const OperationRegistry& registry_;
@@ -77,6 +117,7 @@ class Session {
   bool running_ = false, stop_ = false;
   std::atomic<bool> cancel_{false};
   std::shared_ptr<const LiveShape> live_;
+  std::shared_ptr<Offer> offer_;  // the worker holds its own reference while it runs the offer
   uint64_t serial_ = 0;
   std::thread thread_;
 };

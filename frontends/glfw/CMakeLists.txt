@@ -23,6 +23,7 @@ add_executable(plushie-gui
   window.cpp          # the GLFW window, its GL context, ImGui's backends
   app.cpp             # the window's state, GLFW input, textures and piece shapes
   view3d.cpp          # the 3D view and what is drawn over it
+  thumbnails.cpp      # an offer's suggestions, drawn off-screen and shown in the 3D view's corner
   view2d.cpp          # the 2D pattern view, the printable pages, the splitter
   panels.cpp          # toolbar, status line, dialogs
   replay_driver.cpp   # --replay, screenshots, --save / --export

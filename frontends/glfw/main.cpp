@@ -21,6 +21,7 @@
 #include "frontends/glfw/frame_stats.hpp"
 #include "frontends/glfw/panels.hpp"
 #include "frontends/glfw/replay_driver.hpp"
+#include "frontends/glfw/thumbnails.hpp"
 #include "frontends/glfw/view2d.hpp"
 #include "frontends/glfw/view3d.hpp"
 #include "frontends/glfw/window.hpp"
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
   int status = 0;
   {
     App a;
+    Thumbnails thumbnails;  // its GL objects go before the context does
     a.window = window;
     a.replaying = !args.replay.empty();
     a.hand = glfwCreateStandardCursor(GLFW_HAND_CURSOR);
@@ -94,6 +96,7 @@ int main(int argc, char** argv) {
       draw_splitter(a, a.ctl.view3d, ww);
       draw_status(a, ww, wh);
       draw_overlays(a, a.ctl.view3d);
+      thumbnails.overlay(a);
       draw_recovery(a);
       draw_dialogs(a);
       ImGui::Render();
@@ -105,6 +108,7 @@ int main(int argc, char** argv) {
       a.gl_start_ms = ms_since(t0);
       a.refine_ms = 0.0;
       draw_3d(a, a.ctl.view3d, fh, fb_scale, !screenshot_now.empty());
+      thumbnails.render(a, fb_scale, !screenshot_now.empty());
       if (a.uploaded_serial != uploaded_before) a.calm_frames = 0;
       a.logic_ms.push_back(a.gl_start_ms + a.refine_ms);
       glViewport(0, 0, fw, fh);

@@ -2,6 +2,7 @@
 // asking), saving (an existing file is not replaced without asking), exporting, the recovery offer.
 #include "frontends/glfw/panels.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "engine/io/export.hpp"
@@ -218,6 +219,10 @@ void draw_status(App& a, int width, int height) {
     ImGui::Text("%s: %s, fit iteration %d, %lld cycles, fit error %.3f cm    (Esc cancels)", live->op.c_str(),
                 live->progress.at_equilibrium ? "fitting" : "inflating", live->progress.fit_iterations,
                 static_cast<long long>(live->progress.cycles), live->progress.error_mean);
+  } else if (const auto offered = a.session.candidates(); !offered.empty()) {
+    const auto ready = std::count_if(offered.begin(), offered.end(), [](const auto& c) { return c.finished; });
+    ImGui::Text("part: %d of %d suggestions ready; click the one to keep, Esc for neither    %s", int(ready),
+                int(offered.size()), a.ctl.status().c_str());
   } else {
     const Model& m = a.doc.model();
     ImGui::Text("%s    %d vertices, %zu pieces", a.ctl.status().c_str(), m.mesh.num_vertices(), m.pattern.patches.size());

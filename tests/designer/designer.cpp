@@ -308,14 +308,41 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   REQUIRE(doc.state().design.ops.size() == 2);
   CHECK(doc.state().design.ops[1]["op"] == "cut");
   CHECK(doc.model().pattern.patches.size() == 3);
-  // A stroke from the top of the model out and back onto it is a part: a thin one, its own pocket.
+  // A stroke from the top of the model out and back onto it is a part: offered as two suggestions, fat
+  // and thin, computed at once; nothing reaches the document until one is clicked.
   std::vector<Eigen::Vector2d> ear = line({370, 215}, {375, 150}, 12);
   for (const auto& p : line({380, 145}, {420, 145}, 8)) ear.push_back(p);
   for (const auto& p : line({425, 150}, {430, 215}, 12)) ear.push_back(p);
   ctl.finish_stroke(ear);
   CHECK(ctl.last_gesture == GestureKind::Part);
-  CHECK(session.busy());
+  CHECK(session.offering());
   session.wait_idle();
+  CHECK(session.poll().empty());
+  CHECK(doc.state().design.ops.size() == 2);
+  const auto offered = session.candidates();
+  REQUIRE(offered.size() == 2);
+  CHECK(offered[0].label == "fat");
+  CHECK(offered[1].label == "thin");
+  for (const auto& c : offered) {
+    CHECK(c.finished);
+    CHECK(c.usable);
+    REQUIRE(c.shape);
+    CHECK(c.shape->mesh.num_vertices() > doc.model().mesh.num_vertices());
+  }
+  // Another stroke while the choice is open is refused, not queued.
+  ctl.finish_stroke(cut);
+  CHECK(ctl.status().find("Choose one") != std::string::npos);
+  CHECK_FALSE(session.busy());
+  // A click on the second thumbnail keeps the thin one.
+  const auto boxes = layout_thumbnails(ctl.view3d, 2);
+  InputEvent click;
+  click.type = InputEvent::Type::Down;
+  click.pos = {boxes[1].x + 0.5 * boxes[1].width, boxes[1].y + 0.5 * boxes[1].height};
+  ctl.handle(click);
+  click.type = InputEvent::Type::Up;
+  ctl.handle(click);
+  CHECK_FALSE(session.offering());
+  CHECK(ctl.stroke().empty());
   session.poll();
   REQUIRE(doc.state().design.ops.size() == 3);
   CHECK(doc.state().design.ops[2]["kind"] == "thin");
@@ -395,6 +422,72 @@ TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels clea
   REQUIRE(bad.size() == 1);
   CHECK(bad[0].find("op 0 (create)") != std::string::npos);
   CHECK(doc.empty());
+}
+
+TEST_CASE("a part's two suggestions run at once and wait for a choice; a choice while they run, Esc, a refused one" * doctest::test_suite("concurrent")) {
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Session session(doc, registry);
+  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
+  session.submit(create);
+  session.wait_idle();
+  REQUIRE(doc.state().design.ops.size() == 1);
+  const uint64_t created = doc.revision();
+  nlohmann::json part = {{"op", "part"}, {"stroke", nlohmann::json::array()}};
+  for (int i = 0; i <= 24; ++i) {
+    const double t = std::numbers::pi * i / 24;  // an arch from (-1.6, 4.5) over the top to (1.6, 4.5)
+    part["stroke"].push_back({-1.6 * std::cos(t), 4.5 + 4.0 * std::sin(t)});
+  }
+  auto kind = [&](const char* k) {
+    nlohmann::json op = part;
+    op["kind"] = k;
+    return op;
+  };
+  // Esc (cancel_all) takes neither, whether they are running or done.
+  session.offer({kind("fat"), kind("thin")});
+  CHECK(session.offering());
+  session.cancel_all();
+  CHECK_FALSE(session.offering());
+  session.wait_idle();
+  CHECK(session.poll().empty());
+  CHECK(doc.revision() == created);
+  // Chosen while they run: the other stops, the chosen one is committed when it ends.
+  session.offer({kind("fat"), kind("thin")});
+  CHECK(session.choose(0));
+  CHECK_FALSE(session.choose(1));  // one choice per offer
+  const auto lines = session.wait_idle();
+  CHECK_FALSE(session.offering());
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0].find("part (fat)") != std::string::npos);
+  REQUIRE(doc.state().design.ops.size() == 2);
+  CHECK(doc.state().design.ops[1]["kind"] == "fat");
+  CHECK(doc.model().attachments.empty());  // a fat part is sewn in, not attached
+  // The kept model is what `plushie run` makes of the recorded design.
+  Model replayed;
+  for (size_t i = 0; i < doc.state().design.ops.size(); ++i)
+    run_design_op(replayed, doc.state().design.ops[i], i, registry, {});
+  CHECK(replayed.mesh.x == doc.model().mesh.x);
+  CHECK(replayed.pattern.patches.size() == doc.model().pattern.patches.size());
+  doc.undo();
+  // A suggestion that cannot be made is shown as such and cannot be chosen; the other can.
+  nlohmann::json bad = part;
+  bad["kind"] = "round";
+  session.offer({bad, kind("thin")});
+  session.wait_idle();
+  const auto offered = session.candidates();
+  REQUIRE(offered.size() == 2);
+  CHECK(offered[0].finished);
+  CHECK_FALSE(offered[0].usable);
+  CHECK(offered[0].message.find("kind") != std::string::npos);
+  CHECK(offered[1].usable);
+  CHECK_FALSE(session.choose(0));
+  CHECK(session.offering());
+  CHECK(session.choose(1));
+  session.poll();
+  REQUIRE(doc.state().design.ops.size() == 2);
+  CHECK(doc.state().design.ops[1]["kind"] == "thin");
+  CHECK_FALSE(doc.model().attachments.empty());
 }
 
 TEST_CASE("replay files are checked with the JSON path of what is wrong") {

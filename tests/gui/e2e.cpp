@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 
+#include "frontends/designer/controller.hpp"
 #include "frontends/designer/gesture.hpp"
 #include "frontends/designer/replay.hpp"
 #include "support/fixtures.hpp"
@@ -168,6 +169,43 @@ TEST_CASE("a bear cub drawn, both ears added as thin parts, the bottom cut, undo
   REQUIRE(cli == 0);
   CHECK(test::read_file(dir.path / "cli-out" / "pattern.json") == test::read_file(dir.path / "gui-out" / "pattern.json"));
   CHECK(test::read_file(dir.path / "cli-out" / "model.obj") == test::read_file(dir.path / "gui-out" / "model.obj"));
+}
+
+TEST_CASE("a part stroke shows its fat and thin suggestions as thumbnails, and a click on one keeps it") {
+  REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
+  test::TempDir dir;
+  const std::string replay = test::source_path("examples/replays/bear-cub-parts.json");
+  const int rc = run("cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI "' --replay '" +
+                     replay + "' --save saved.json --recovery recovery.json 2> gui.log");
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);
+  const nlohmann::json saved = nlohmann::json::parse(test::read_file(dir.path / "saved.json"));
+  REQUIRE(saved["ops"].size() == 2);
+  CHECK(saved["ops"][1]["op"] == "part");
+  CHECK(saved["ops"][1]["kind"] == "fat");  // the first thumbnail was clicked
+  // While the choice is open, each thumbnail shows a model: shaded pixels on its white background, more
+  // than a fifth of its inside; once one is kept, the thumbnails are gone (the view's background there).
+  const Image choice = load_png(dir.path / "designer-part-choice.png");
+  const Image kept = load_png(dir.path / "designer-part-kept.png");
+  const designer::Viewport view = designer::layout_view3d(choice.w, choice.h);
+  const Eigen::Vector3i background = choice.at(view.x + 20, view.y + view.height - 20);
+  for (const designer::Viewport& b : designer::layout_thumbnails(view, 2)) {
+    int total = 0, shaded = 0, white = 0, gone = 0;
+    for (int y = b.y + 24; y < b.y + b.height - 24; y += 3)
+      for (int x = b.x + 6; x < b.x + b.width - 6; x += 3) {
+        ++total;
+        const Eigen::Vector3i c = choice.at(x, y);
+        const bool is_white = c.minCoeff() >= 250;
+        white += is_white;
+        shaded += !is_white && (c - background).cwiseAbs().maxCoeff() > 6;
+        gone += (kept.at(x, y) - background).cwiseAbs().maxCoeff() <= 6;
+      }
+    CAPTURE(b.x);
+    CHECK(shaded > total / 5);
+    CHECK(white > total / 5);
+    // The body in the main view may reach under a thumbnail: most of it is background after the choice.
+    CHECK(gone > total / 2);
+  }
 }
 
 TEST_CASE("a texture image chosen for a piece is drawn on the model") {
