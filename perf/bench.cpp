@@ -57,6 +57,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
 #include "engine/io/design.hpp"
 #include "engine/op/params.hpp"
@@ -251,8 +252,8 @@ int edit_table(const std::function<std::unique_ptr<Operation>()>& make, const st
 // Both candidates of one part stroke (an arm out of the circle's side) computed at once, as the designer
 // asks for them, against the two one after the other: what the shared locks (CHOLMOD's) cost.
 int candidates_table(const std::vector<double>& vertices, int repeats) {
-  std::printf("%-10s %8s %12s %12s %10s %10s %9s %9s\n", "scene", "before", "at once ms", "in turn ms", "fat cyc",
-              "thin cyc", "fat cm", "thin cm");
+  std::printf("%-10s %8s %12s %12s %10s %10s %9s %9s %12s %8s\n", "scene", "before", "at once ms", "in turn ms", "fat cyc",
+              "thin cyc", "fat cm", "thin cm", "lock wait ms", "waits");
   const auto shapes = test::hand_drawn_shapes();
   const Polyline2 stroke = test::hand_drawn(shapes.front());
   Polyline2 arm;
@@ -265,12 +266,17 @@ int candidates_table(const std::vector<double>& vertices, int repeats) {
     created.edge_length = test::edge_length_for(stroke, n);
     ops::CreateOperation create(stroke, View{});
     run_operation(created, create, {});
-    std::vector<double> at_once, in_turn;
+    std::vector<double> at_once, in_turn, waited;
+    std::vector<int64_t> waits;
     std::array<ops::PartCandidate, 2> both;
     for (int r = 0; r < repeats; ++r) {
+      const CholmodWaits before = cholmod_waits();
       const auto t0 = Clock::now();
       both = ops::part_candidates(created, arm, View{}, "arm");
       at_once.push_back(ms_since(t0));
+      const CholmodWaits after = cholmod_waits();
+      waited.push_back(1e-6 * static_cast<double>(after.nanoseconds - before.nanoseconds));
+      waits.push_back(after.waits - before.waits);
       const auto t1 = Clock::now();
       for (ops::PartKind kind : {ops::PartKind::Fat, ops::PartKind::Thin}) {
         Model copy = created;
@@ -281,9 +287,12 @@ int candidates_table(const std::vector<double>& vertices, int repeats) {
     }
     std::sort(at_once.begin(), at_once.end());
     std::sort(in_turn.begin(), in_turn.end());
-    std::printf("%-10s %8d %12.1f %12.1f %10lld %10lld %9.3f %9.3f\n", "circle", created.mesh.num_vertices(),
+    std::sort(waited.begin(), waited.end());
+    std::sort(waits.begin(), waits.end());
+    std::printf("%-10s %8d %12.1f %12.1f %10lld %10lld %9.3f %9.3f %12.1f %8lld\n", "circle", created.mesh.num_vertices(),
                 at_once[at_once.size() / 2], in_turn[in_turn.size() / 2], static_cast<long long>(both[0].report.cycles),
-                static_cast<long long>(both[1].report.cycles), both[0].report.error_mean, both[1].report.error_mean);
+                static_cast<long long>(both[1].report.cycles), both[0].report.error_mean, both[1].report.error_mean,
+                waited[waited.size() / 2], static_cast<long long>(waits[waits.size() / 2]));
     std::fflush(stdout);
   }
   return 0;

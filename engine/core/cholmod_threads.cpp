@@ -3,6 +3,8 @@
 #include <SuiteSparse_config.h>
 #include <dlfcn.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -51,9 +53,25 @@ void install_cholmod_allocator() {
 
 }  // namespace
 
-CholmodGuard::CholmodGuard() : lock_(cholmod_mutex()) {
+std::atomic<int64_t> g_wait_ns{0}, g_waits{0}, g_locks{0}, g_calls{0};
+
+CholmodGuard::CholmodGuard(bool supernodal) : lock_(cholmod_mutex(), std::defer_lock) {
+  g_calls.fetch_add(1, std::memory_order_relaxed);
+  if (supernodal) g_locks.fetch_add(1, std::memory_order_relaxed);
+  if (supernodal && !lock_.try_lock()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    lock_.lock();
+    const auto waited = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0);
+    g_wait_ns.fetch_add(waited.count(), std::memory_order_relaxed);
+    g_waits.fetch_add(1, std::memory_order_relaxed);
+  }
   install_cholmod_allocator();
   keep_openmp_serial_on_this_thread();
+}
+
+CholmodWaits cholmod_waits() {
+  return {g_wait_ns.load(std::memory_order_relaxed), g_waits.load(std::memory_order_relaxed),
+          g_locks.load(std::memory_order_relaxed), g_calls.load(std::memory_order_relaxed)};
 }
 
 }  // namespace plushie

@@ -9,14 +9,22 @@
 
 namespace plushie {
 
+namespace {
+// Free vertices from which the factor is supernodal.
+constexpr Eigen::Index kSupernodalFrom = 5000;
+}  // namespace
+
 struct LaplacianRelaxer::Impl {
   int32_t n = 0;
   std::vector<int32_t> free_index;   // vertex -> column among free vertices, -1 if fixed
   std::vector<int32_t> fixed_index;  // vertex -> column among fixed vertices, -1 if free
   Eigen::SparseMatrix<double> LtB;   // L_I^T L_B  (#free x #fixed)
-  // Factors L_I^T L_I. CHOLMOD's supernodal Cholesky: at 100k vertices a patch's bi-Laplacian took 2.8 s
-  // with Eigen's SimplicialLDLT, a fifth of a 200k-vertex create.
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> solver;
+  // Factors L_I^T L_I. CHOLMOD's supernodal Cholesky for large patches: at 100k vertices a patch's
+  // bi-Laplacian took 2.8 s with Eigen's SimplicialLDLT, a fifth of a 200k-vertex create. Small ones take
+  // CHOLMOD's simplicial factor, which calls no BLAS and so needs no lock (cholmod_threads.hpp): two
+  // operations at once (a part's two candidates) do not wait for each other.
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>> solver;
+  bool supernodal = false;
 };
 
 LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32_t, 3>>& triangles,
@@ -56,8 +64,10 @@ LaplacianRelaxer::LaplacianRelaxer(int32_t n, const std::vector<std::array<int32
   if (nf == 0) return;
   Eigen::SparseMatrix<double> M = LI.transpose() * LI;
   impl_->LtB = LI.transpose() * LB;
+  impl_->supernodal = nf >= kSupernodalFrom;
+  impl_->solver.setMode(impl_->supernodal ? Eigen::CholmodSupernodalLLt : Eigen::CholmodSimplicialLLt);
   {
-    const CholmodGuard guard;
+    const CholmodGuard guard(impl_->supernodal);
     impl_->solver.compute(M);
   }
   if (impl_->solver.info() != Eigen::Success) throw std::runtime_error("LaplacianRelaxer: factorization failed");
@@ -77,7 +87,7 @@ void LaplacianRelaxer::relax(const std::vector<Eigen::Vector2d>& before, std::ve
   const Eigen::MatrixX2d rhs = -(m.LtB * fixed_pos);
   Eigen::MatrixX2d sol;
   {
-    const CholmodGuard guard;
+    const CholmodGuard guard(m.supernodal);
     sol = m.solver.solve(rhs);
   }
   for (int32_t v = 0; v < m.n; ++v)

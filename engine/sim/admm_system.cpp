@@ -202,11 +202,11 @@ bool AdmmSolver::Impl::factor_system(const AdmmParams& params, int32_t n, bool i
     use_rounded = check_rounded = false;
     return false;
   }
-  // CHOLMOD's calls, under its lock (reading the factor afterwards needs none). The sparsity pattern
+  // CHOLMOD's calls, under its lock when supernodal (reading the factor afterwards needs none). The sparsity pattern
   // (and so the fill-reducing ordering) changes only with the topology or the pins; a fit step that
   // changes rest lengths needs only the numeric factorization.
   const bool analyzed = [&] {
-    const CholmodGuard guard;
+    const CholmodGuard guard(supernodal || (chol.factor() && chol.factor()->is_super));
     bool fresh = false;
     if (!in_place) {
       std::vector<int> outer(K.outerIndexPtr(), K.outerIndexPtr() + n + 1);
@@ -265,7 +265,7 @@ void AdmmSolver::Impl::solve() {
   }
   // One call with the three coordinates as columns.
   {
-    const CholmodGuard guard;
+    const CholmodGuard guard(chol.factor()->is_super);
     sol3 = chol.solve(rhs3);
   }
   par::parallel_for(0, static_cast<int32_t>(free_vertices.size()), kVertexGrain, [&](const par::Range& r) {
@@ -279,7 +279,7 @@ void AdmmSolver::Impl::set_rho(const SimMesh& m, double new_rho) {
   rho = new_rho;
   fill_values(m);
   {
-    const CholmodGuard guard;
+    const CholmodGuard guard(chol.factor()->is_super);
     factorize();
   }
   if (residual_form) substitution.read_values(chol.factor(), use_rounded);

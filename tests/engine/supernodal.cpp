@@ -43,7 +43,7 @@ Eigen::SparseMatrix<double> pillow_matrix(const SimMesh& m) {
 // A factor of K as the engine makes it: serial OpenMP inside CHOLMOD (its parallel regions,
 // uninstrumented, would be reported by ThreadSanitizer and take minutes there).
 void factor(Cholesky& chol, const Eigen::SparseMatrix<double>& K) {
-  const CholmodGuard guard;
+  const CholmodGuard guard(true);
   chol.compute(K);
   REQUIRE(chol.info() == Eigen::Success);
 }
@@ -82,7 +82,7 @@ TEST_CASE("the supernodal substitution solves what CHOLMOD solves, and the same 
     if (edge < 1.0) CHECK(sub.inverted_blocks() >= 100);
     const Eigen::MatrixXd b = random_rhs(K.rows());
     const Eigen::MatrixXd reference = [&] {
-      const CholmodGuard guard;
+      const CholmodGuard guard(true);
       return Eigen::MatrixXd(chol.solve(b));
     }();
     Eigen::MatrixXd x1(K.rows(), 3), x2(K.rows(), 3);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "engine/core/cholmod_threads.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/marks.hpp"
 #include "engine/io/design.hpp"
@@ -372,7 +373,12 @@ TEST_CASE("a fat part refuses a base over a thin part's, and the model stays as 
 TEST_CASE("both candidates of a part stroke computed at once give what each gives alone" * doctest::test_suite("concurrent")) {
   const Model m = created("circle");
   const Polyline2 stroke = hand_arch({5.6, 1.5}, {5.6, -1.5}, 5.0, 21);
+  const CholmodWaits before = cholmod_waits();
   const auto both = ops::part_candidates(m, stroke, View{}, "arm");
+  const CholmodWaits after = cholmod_waits();
+  // At this size every factor is simplicial: CHOLMOD's calls take no lock, so the two never wait.
+  CHECK(after.calls > before.calls);
+  CHECK(after.locks == before.locks);
   REQUIRE(both[0].kind == ops::PartKind::Fat);
   REQUIRE(both[1].kind == ops::PartKind::Thin);
   for (const auto& c : both) {
