@@ -58,15 +58,25 @@ std::vector<Viewport> layout_thumbnails(const Viewport& view3d, size_t n) {
   return out;
 }
 
+std::vector<size_t> shown_candidates(const std::vector<CandidateView>& offered) {
+  std::vector<size_t> shown;
+  for (size_t i = 0; i < offered.size(); ++i)
+    if (!offered[i].finished || offered[i].usable) shown.push_back(i);
+  return shown;
+}
+
 bool Controller::click_thumbnail(const Eigen::Vector2d& px) {
   const auto offered = session_.candidates();
-  const auto boxes = layout_thumbnails(view3d, offered.size());
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    if (!boxes[i].contains(px)) continue;
-    if (session_.choose(i)) {
-      status_ = "part: keeping the " + offered[i].label + " one" + (offered[i].finished ? "." : " (inflating...)");
+  const auto shown = shown_candidates(offered);
+  const auto boxes = layout_thumbnails(view3d, shown.size());
+  for (size_t k = 0; k < boxes.size(); ++k) {
+    if (!boxes[k].contains(px)) continue;
+    const CandidateView& c = offered[shown[k]];
+    if (session_.choose(shown[k])) {
+      status_ = "part: keeping the " + c.label + " one" + (c.finished ? "." : " (inflating...)");
     } else {
-      status_ = "part: the " + offered[i].label + " suggestion cannot be kept: " + offered[i].message;
+      // It was refused after this frame's thumbnails were drawn.
+      status_ = "part: the " + c.label + " suggestion cannot be kept: " + c.message;
     }
     return true;
   }

@@ -51,6 +51,9 @@ inline Viewport layout_view3d(int width, int height, double split = 0.62) {
 // Where the thumbnails of an offer's n alternatives are drawn and clicked: squares side by side in the 3D
 // view's top right corner.
 std::vector<Viewport> layout_thumbnails(const Viewport& view3d, size_t n);
+// The alternatives that get a thumbnail (indices into `offered`): all but those refused; the status line
+// says why those were.
+std::vector<size_t> shown_candidates(const std::vector<CandidateView>& offered);
 
 // An image path as the document keeps it: absolute, from the current folder when relative.
 std::string image_path(const std::string& typed);

@@ -232,8 +232,19 @@ void Session::worker() {
       };
       arena.execute([&] { run_range(0, job.ops.size()); });
       std::lock_guard lock(mu_);
-      // Chosen while it ran: committed now; otherwise the offer waits for choose() or cancel_all().
-      if (offer_ == offer && offer->chosen) commit_choice_locked();
+      // Chosen while it ran: committed now. None can be made: the offer closes with why (the same reason
+      // once). Otherwise the offer waits for choose() or cancel_all().
+      const bool none = std::none_of(offer->results.begin(), offer->results.end(), [](const auto& r) { return r->model.has_value(); });
+      if (offer_ == offer && offer->chosen) {
+        commit_choice_locked();
+      } else if (offer_ == offer && none) {
+        Result why;
+        why.generation = job.generation;
+        for (const auto& r : offer->results)
+          if (why.message.find(r->message) == std::string::npos) why.message += (why.message.empty() ? "" : "; ") + r->message;
+        results_.push_back(std::move(why));
+        offer_.reset();
+      }
       running_ = false;
       idle_cv_.notify_all();
       continue;

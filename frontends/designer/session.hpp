@@ -6,7 +6,8 @@
 //
 // A gesture with two readings (a part: fat or thin, the paper's Figure 4) is offered instead of submitted:
 // every alternative runs at once, each on its own copy of the model with its own live shape, and none
-// reaches the document until the UI thread chooses one (choose), or neither (cancel_all).
+// reaches the document until the UI thread chooses one (choose), or neither (cancel_all). An offer of
+// which no alternative can be made closes by itself, its reasons the result poll() reports.
 //
 // Threads: submit/offer/choose/cancel/poll/live are called by the UI thread; the worker runs run_design_op (whose
 // simulation is itself parallel through oneTBB) on a copy of the document's model. The document is only

@@ -220,9 +220,15 @@ void draw_status(App& a, int width, int height) {
                 live->progress.at_equilibrium ? "fitting" : "inflating", live->progress.fit_iterations,
                 static_cast<long long>(live->progress.cycles), live->progress.error_mean);
   } else if (const auto offered = a.session.candidates(); !offered.empty()) {
-    const auto ready = std::count_if(offered.begin(), offered.end(), [](const auto& c) { return c.finished; });
-    ImGui::Text("part: %d of %d suggestions ready; click the one to keep, Esc for neither    %s", int(ready),
-                int(offered.size()), a.ctl.status().c_str());
+    // Those refused get no thumbnail: the line says why.
+    int ready = 0;
+    std::string refused;
+    for (const auto& c : offered) {
+      ready += c.finished && c.usable;
+      if (c.finished && !c.usable) refused += "    " + c.label + ": " + c.message;
+    }
+    ImGui::Text("part: %d of %zu suggestions ready; click the one to keep, Esc for neither%s    %s", ready,
+                designer::shown_candidates(offered).size(), refused.c_str(), a.ctl.status().c_str());
   } else {
     const Model& m = a.doc.model();
     ImGui::Text("%s    %d vertices, %zu pieces", a.ctl.status().c_str(), m.mesh.num_vertices(), m.pattern.patches.size());

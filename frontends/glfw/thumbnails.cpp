@@ -65,7 +65,8 @@ void Thumbnails::render(App& a, double fb_scale, bool sync) {
     framed_ = false;
     return;
   }
-  const auto boxes = layout_thumbnails(a.ctl.view3d, offered.size());
+  // Every thumbnail is the same square: its side from the layout of those shown.
+  const auto boxes = layout_thumbnails(a.ctl.view3d, std::max<size_t>(1, shown_candidates(offered).size()));
   if (!framed_) {
     camera_ = frame_offer(a, offered, boxes.front().width);
     framed_ = true;
@@ -77,7 +78,7 @@ void Thumbnails::render(App& a, double fb_scale, bool sync) {
   for (size_t i = 0; i < std::min(offered.size(), slots_.size()); ++i) {
     Slot& s = slots_[i];
     const CandidateView& c = offered[i];
-    const int pixels = std::max(1, static_cast<int>(boxes[i].width * fb_scale));
+    const int pixels = std::max(1, static_cast<int>(boxes.front().width * fb_scale));
     if (s.pixels != pixels) {
       release(s);
       s.pixels = pixels;
@@ -136,7 +137,8 @@ void Thumbnails::render(App& a, double fb_scale, bool sync) {
 void Thumbnails::overlay(App& a) const {
   const auto offered = a.session.candidates();
   if (offered.empty()) return;
-  const auto boxes = layout_thumbnails(a.ctl.view3d, offered.size());
+  const auto shown = shown_candidates(offered);
+  const auto boxes = layout_thumbnails(a.ctl.view3d, shown.size());
   ImDrawList* fg = ImGui::GetForegroundDrawList();
   // The stroke stays on the model while the user chooses.
   const nlohmann::json& op = offered.front().op;
@@ -148,8 +150,10 @@ void Thumbnails::overlay(App& a) const {
   }
   fg->AddPolyline(line.data(), int(line.size()), IM_COL32(40, 40, 40, 160), 0, 2.0f);
   const ImVec2 mouse = ImGui::GetIO().MousePos;
-  for (size_t i = 0; i < std::min(offered.size(), slots_.size()); ++i) {
-    const Viewport& b = boxes[i];
+  for (size_t k = 0; k < shown.size(); ++k) {
+    const size_t i = shown[k];
+    if (i >= slots_.size()) continue;
+    const Viewport& b = boxes[k];
     const CandidateView& c = offered[i];
     const ImVec2 p0(float(b.x), float(b.y)), p1(float(b.x + b.width), float(b.y + b.height));
     fg->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
@@ -158,7 +162,7 @@ void Thumbnails::overlay(App& a) const {
     const bool hover = b.contains({mouse.x, mouse.y});
     fg->AddRect(p0, p1, hover && c.usable ? IM_COL32(220, 120, 40, 255) : IM_COL32(120, 110, 100, 255), 4.0f, 0,
                 hover ? 3.0f : 1.5f);
-    const std::string state = !c.finished ? "inflating..." : c.usable ? "click to keep" : "cannot be made";
+    const std::string state = c.finished ? "click to keep" : "inflating...";
     fg->AddText(ImVec2(p0.x + 6, p0.y + 4), IM_COL32(60, 50, 40, 255), c.label.c_str());
     fg->AddText(ImVec2(p0.x + 6, p1.y - 18), IM_COL32(90, 80, 70, 255), state.c_str());
   }

@@ -483,11 +483,35 @@ TEST_CASE("a part's two suggestions run at once and wait for a choice; a choice 
   CHECK(offered[1].usable);
   CHECK_FALSE(session.choose(0));
   CHECK(session.offering());
-  CHECK(session.choose(1));
+  // It gets no thumbnail: the one thumbnail shown is the thin one, and a click on it keeps that.
+  CHECK(shown_candidates(offered) == std::vector<size_t>{1});
+  Camera cam;
+  Controller ctl(doc, session, cam, registry);
+  ctl.view3d = {0, 0, 800, 600};
+  const Viewport box = layout_thumbnails(ctl.view3d, 1).front();
+  InputEvent click;
+  click.type = InputEvent::Type::Down;
+  click.pos = {box.x + 10.0, box.y + 10.0};
+  ctl.handle(click);
+  CHECK_FALSE(session.offering());
   session.poll();
   REQUIRE(doc.state().design.ops.size() == 2);
   CHECK(doc.state().design.ops[1]["kind"] == "thin");
   CHECK_FALSE(doc.model().attachments.empty());
+  doc.undo();
+  // Neither can be made (ends too close for a base): the offer closes by itself and says why, once.
+  nlohmann::json close = {{"op", "part"}, {"stroke", {{0.0, 5.0}, {0.0, 9.0}, {0.05, 5.0}}}};
+  nlohmann::json close_fat = close, close_thin = close;
+  close_fat["kind"] = "fat";
+  close_thin["kind"] = "thin";
+  session.offer({close_fat, close_thin});
+  const auto why = session.wait_idle();
+  CHECK_FALSE(session.offering());
+  REQUIRE(why.size() == 1);
+  CHECK(why[0].find("too close for a base") != std::string::npos);
+  CAPTURE(why[0]);
+  CHECK(why[0].find("too close", why[0].find("too close") + 1) == std::string::npos);
+  CHECK(doc.state().design.ops.size() == 1);
 }
 
 TEST_CASE("replay files are checked with the JSON path of what is wrong") {
