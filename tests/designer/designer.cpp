@@ -424,7 +424,7 @@ TEST_CASE("a new gesture while an operation runs is queued, and Esc cancels clea
   CHECK(doc.empty());
 }
 
-TEST_CASE("a part's two suggestions run at once and wait for a choice; a choice while they run, Esc, a refused one" * doctest::test_suite("concurrent")) {
+TEST_CASE("a part's two suggestions run at once and wait for a choice: a choice while they run, Esc, a refused one" * doctest::test_suite("concurrent")) {
   const OperationRegistry registry = ops::default_registry();
   Document doc;
   Session session(doc, registry);
