@@ -65,7 +65,7 @@ target_link_libraries(plushie_surgery PUBLIC plushie_mesher plushie_engine)
 
 # The outline fitter (engine/fit/, docs/fitter.md): moves a run of a patch's outline so that the
 # simulation matches a target curve; create, and the operations that follow, fit with it.
-add_library(plushie_fit fit/outline_fitter.cpp fit/fit_apply.cpp)
+add_library(plushie_fit fit/outline_fitter.cpp fit/fit_apply.cpp fit/peeling.cpp)
 target_include_directories(plushie_fit PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(plushie_fit PUBLIC plushie_surgery plushie_engine)
 

@@ -45,7 +45,7 @@ cub_arm_right = [(6.0, 1.1), (7.6, 1.7), (9.2, 1.5), (10.6, 0.7), (11.0, -0.5), 
 cub_arm_left = [(-x, y) for x, y in reversed(cub_arm_right)]
 cub_leg_left = [(-5.6, -3.4), (-6.6, -4.6), (-7.0, -6.4), (-6.2, -7.9), (-4.6, -8.2), (-3.4, -7.2), (-3.2, -5.4), (-3.6, -4.2)]
 cub_leg_right = [(-x, y) for x, y in reversed(cub_leg_left)]
-write("bear-cub.json", [
+cub_ops = [
     {"op": "create", "stroke": hand(catmull_rom(cub_ctrl, 6), 21)},
     {"op": "part", "kind": "thin", "name": "ear-1", "stroke": hand_open(cub_ear_left, 22)},
     {"op": "part", "kind": "thin", "name": "ear-2", "stroke": hand_open(cub_ear_right, 23)},
@@ -54,6 +54,15 @@ write("bear-cub.json", [
     {"op": "part", "kind": "fat", "name": "leg-1", "stroke": hand_open(cub_leg_left, 27)},
     {"op": "part", "kind": "fat", "name": "leg-2", "stroke": hand_open(cub_leg_right, 28)},
     {"op": "cut", "stroke": hand_line((-12.0, -5.9), (12.0, -5.7), 24)},
+]
+write("bear-cub.json", cub_ops)
+
+# The cub with its left ear pulled larger (docs/ops/pull.md): its tip grabbed just above the seam and
+# dragged up and out, the drag as the designer records it (every cursor position; the last one counts).
+ear_top = max(cub_ops[1]["stroke"], key=lambda p: p[1])
+drag = [[round(ear_top[0] - 0.1 * k, 3), round(ear_top[1] + 0.15 + 0.25 * k, 3)] for k in range(1, 7)]
+write("bear-cub-big-ear.json", cub_ops + [
+    {"op": "pull", "grab": [ear_top[0], round(ear_top[1] + 0.15, 3)], "drag": drag},
 ])
 
 # A bunny: an egg-shaped body, two long ears leaning apart, a flat bottom.

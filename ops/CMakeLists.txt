@@ -5,6 +5,7 @@ set(PLUSHIE_OPERATIONS
   create
   cut
   part
+  pull
 )
 
 foreach(op IN LISTS PLUSHIE_OPERATIONS)

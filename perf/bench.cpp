@@ -32,13 +32,17 @@
 //
 //   plushie_bench --cut [--vertices 2000,20000] [--repeats 3]
 //   plushie_bench --part [--vertices 2000,20000] [--repeats 3]
+//   plushie_bench --pull [--vertices 2000,20000] [--repeats 3]
 //
 // A cut's latency: the hand-drawn circle of tests/support/hand_drawn.hpp created at about that many
 // vertices, then cut flat 3 cm below its centre by a straight stroke: the cut's construct (the loops,
 // the pattern cut, the caps meshed and sewn) and the whole op to its stuffed shape, medians of the
 // repeats, with its solver iterations and the rim's gaps to the stroke. --part: the same for a thin ear on
 // top of the circle, its silhouette's gaps to its stroke; then both candidates of an arm stroke (fat and
-// thin, ops::part_candidates) at once against one after the other.
+// thin, ops::part_candidates) at once against one after the other. --pull: the circle's rim grabbed at
+// its right and dragged out 2 cm in 8 cursor positions (ops::PullDrag): each drag step, a new target
+// reached from the last state to the solver's tolerance, its median and slowest; and the whole pull op
+// of the last target alone from the start, as `plushie run` computes it.
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
 
@@ -69,6 +73,7 @@
 #include "ops/create/create.hpp"
 #include "ops/cut/cut.hpp"
 #include "ops/part/part.hpp"
+#include "ops/pull/pull.hpp"
 #include "tests/support/hand_drawn.hpp"
 
 using namespace plushie;
@@ -298,6 +303,49 @@ int candidates_table(const std::vector<double>& vertices, int repeats) {
   return 0;
 }
 
+int pull_table(const std::vector<double>& vertices, int repeats) {
+  std::printf("%-10s %8s %14s %14s %10s %12s %10s\n", "scene", "vertices", "step median ms", "step max ms", "steps cyc",
+              "whole op ms", "gap cm");
+  const auto shapes = test::hand_drawn_shapes();
+  const Polyline2 stroke = test::hand_drawn(shapes.front());
+  for (double n : vertices) {
+    Model created;
+    created.edge_length = test::edge_length_for(stroke, n);
+    ops::CreateOperation create(stroke, View{});
+    run_operation(created, create, {});
+    // The rightmost rim vertex, grabbed just outside it.
+    Eigen::Vector2d grab(-1e300, 0.0);
+    for (int32_t v = 0; v < created.mesh.num_vertices(); ++v) {
+      const Eigen::Vector3d p = created.world(v);
+      if (p.x() > grab.x()) grab = {p.x(), p.y()};
+    }
+    grab.x() += 0.05;
+    std::vector<double> steps, whole;
+    int64_t cycles = 0;
+    double gap = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+      ops::PullDrag drag(created, grab, View{});
+      for (int k = 1; k <= 8; ++k) {
+        const auto t0 = Clock::now();
+        const OpReport rep = drag.to(grab + Eigen::Vector2d(0.25 * k, 0.02 * k));
+        if (k > 1) steps.push_back(ms_since(t0));  // the first step starts the drag from rest
+        cycles += rep.cycles;
+      }
+      Model m = created;
+      ops::PullOperation op(grab, {grab + Eigen::Vector2d(2.0, 0.16)}, View{});
+      const auto t1 = Clock::now();
+      gap = run_operation(m, op, {}).error_max;
+      whole.push_back(ms_since(t1));
+    }
+    std::sort(steps.begin(), steps.end());
+    std::sort(whole.begin(), whole.end());
+    std::printf("%-10s %8d %14.1f %14.1f %10lld %12.1f %10.3f\n", "circle", created.mesh.num_vertices(), steps[steps.size() / 2],
+                steps.back(), static_cast<long long>(cycles / (8 * repeats)), whole[whole.size() / 2], gap);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
   for (int i = 1; i + 1 < argc; ++i) {
@@ -326,7 +374,7 @@ int main(int argc, char** argv) {
     }
   }
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--cut") || !std::strcmp(argv[i], "--part")) {
+    if (!std::strcmp(argv[i], "--cut") || !std::strcmp(argv[i], "--part") || !std::strcmp(argv[i], "--pull")) {
       std::vector<double> vertices = {2000, 20000};
       int repeats = 3;
       for (int j = i + 1; j + 1 < argc; ++j) {
@@ -336,6 +384,7 @@ int main(int argc, char** argv) {
         }
         if (!std::strcmp(argv[j], "--repeats")) repeats = std::max(1, std::atoi(argv[j + 1]));
       }
+      if (!std::strcmp(argv[i], "--pull")) return pull_table(vertices, repeats);
       if (!std::strcmp(argv[i], "--cut"))
         return edit_table([] { return std::make_unique<ops::CutOperation>(Polyline2{{-12.0, -3.0}, {12.0, -3.0}}, View{}); },
                           vertices, repeats);
@@ -385,7 +434,8 @@ int main(int argc, char** argv) {
                    "       plushie_bench --stuffed [--max-vertices N] [--solver admm|paper-cycle|tension-field]\n"
                    "       plushie_bench --iteration [--edge-length E] [--repeats N]\n"
                    "       plushie_bench --cut [--vertices 2000,20000] [--repeats N]\n"
-                   "       plushie_bench --part [--vertices 2000,20000] [--repeats N]\n");
+                   "       plushie_bench --part [--vertices 2000,20000] [--repeats N]\n"
+                   "       plushie_bench --pull [--vertices 2000,20000] [--repeats N]\n");
       return 2;
     }
   }

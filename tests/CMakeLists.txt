@@ -24,6 +24,7 @@ add_executable(plushie_tests
   ops/create.cpp
   ops/cut.cpp
   ops/part.cpp
+  ops/pull.cpp
   print/print.cpp
   cli/cli.cpp
   designer/designer.cpp

@@ -97,6 +97,27 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
       on[i] = view3d.contains(stroke[i]) && hits.over(camera_.to_view_plane(stroke[i], view3d));
   }
   const bool empty = doc_.empty() && !session_.busy();
+  // A drag that starts on the background near a seam line pulls that seam (paper, section 2.1 "Pull"):
+  // the design records where it was grabbed and every cursor position after.
+  if (!stroke.empty() && !doc_.empty() && registry_.contains("pull") && over_seam(stroke.front())) {
+    last_gesture = GestureKind::Pull;
+    if (stroke.size() < 2) {
+      status_ = "pull: drag the seam to pull it";
+      return;
+    }
+    const Eigen::Vector2d grab = camera_.to_view_plane(stroke.front(), view3d);
+    nlohmann::json drag = nlohmann::json::array();
+    for (size_t i = 1; i < stroke.size(); ++i) {
+      const Eigen::Vector2d xy = camera_.to_view_plane(stroke[i], view3d);
+      drag.push_back({xy.x(), xy.y()});
+    }
+    nlohmann::json op = {{"op", "pull"}, {"grab", {grab.x(), grab.y()}}, {"drag", drag}};
+    if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
+      op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
+    session_.submit(std::move(op));
+    status_ = "pull: following the seam...";
+    return;
+  }
   const Gesture g = classify_stroke(stroke, on, empty);
   last_gesture = g.kind;
   if (g.kind == GestureKind::None) {

@@ -349,10 +349,21 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   CHECK(doc.model().pattern.patches.size() == 5);
   CHECK_FALSE(doc.model().attachments.empty());
 
+  // A drag from just outside the rim, outward, pulls the rim seam: the design records the grab and the drag.
+  const size_t before_pull = doc.model().mesh.num_vertices();
+  ctl.finish_stroke(line({503, 300}, {540, 300}, 10));
+  CHECK(ctl.last_gesture == GestureKind::Pull);
+  session.wait_idle();
+  REQUIRE(doc.state().design.ops.size() == 4);
+  CHECK(doc.state().design.ops[3]["op"] == "pull");
+  CHECK(doc.state().design.ops[3]["drag"].size() == 10);
+  CHECK(doc.model().mesh.num_vertices() == static_cast<int32_t>(before_pull));  // the pattern grew, the topology stayed
   InputEvent undo;
   undo.type = InputEvent::Type::Key;
   undo.key = 'Z';
   undo.mods = kModCtrl;
+  ctl.handle(undo);  // the pull
+  CHECK(doc.state().design.ops.size() == 3);
   ctl.handle(undo);  // the part
   CHECK(doc.state().design.ops.size() == 2);
   CHECK(doc.model().attachments.empty());

@@ -30,25 +30,8 @@ namespace {
 
 using test::check_outputs;
 using test::created;
+using test::hand_arch;
 
-// An arch from a to b as a hand draws it: rising `height` across the line between them, uneven spacing,
-// a wandering hand (0.5% of its length), a small hook at its start.
-Polyline2 hand_arch(Eigen::Vector2d a, Eigen::Vector2d b, double height, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> uni(0.4, 1.6);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::Vector2d d = b - a;
-  const Eigen::Vector2d up(-d.y() / d.norm(), d.x() / d.norm());
-  const double wander = 0.005 * (d.norm() + 2.0 * height);
-  Polyline2 pts;
-  for (double t = 0.0; t < 1.0; t += 0.02 * uni(rng)) {
-    const double rise = height * std::pow(std::sin(3.14159265 * t), 0.7);
-    const double bulge = 0.15 * d.norm() * std::sin(6.2831853 * t) * std::sin(3.14159265 * t);  // wider above the base
-    pts.push_back(a + t * d - bulge * d.normalized() + rise * up + wander * normal(rng) * up);
-  }
-  pts.push_back(b);
-  return pts;
-}
 
 
 
