@@ -6,6 +6,7 @@ set(PLUSHIE_OPERATIONS
   cut
   part
   pull
+  pattern_pull
 )
 
 foreach(op IN LISTS PLUSHIE_OPERATIONS)

@@ -111,7 +111,7 @@ TEST_CASE("op fields are checked by the plugin, with the op's index") {
 TEST_CASE("names from the file are shown escaped and cut short, numbers in full, version 1.0 is 1") {
   // A control character in a name cannot break the message's line or drive the terminal.
   const std::string ctrl = replay_error(R"({"plushie":1,"ops":[{"op":"cre\u0000a\u001b[2J\nte"}]})");
-  CHECK(ctrl == R"(op 0 (cre\u0000a\u001b[2J\u000ate): unknown operation "cre\u0000a\u001b[2J\u000ate" (known: create, cut, part, pull))");
+  CHECK(ctrl == R"(op 0 (cre\u0000a\u001b[2J\u000ate): unknown operation "cre\u0000a\u001b[2J\u000ate" (known: create, cut, part, pull, pattern-pull))");
   CHECK(ctrl.find('\n') == std::string::npos);
   CHECK(error_of(R"({"plushie":1,"ops":[],"a\tb":1})").find(R"($.a\u0009b: unknown field)") == 0);
   // A 10,000-character name is cut to 40 bytes, at a character: "é" is two bytes.

@@ -12,6 +12,7 @@
 #include "engine/op/runner.hpp"
 #include "ops/cut/cut.hpp"
 #include "ops/part/part.hpp"
+#include "ops/pattern_pull/pattern_pull.hpp"
 #include "support/created.hpp"
 #include "support/fixtures.hpp"
 
@@ -206,4 +207,40 @@ TEST_CASE("pull refuses a grab near no seam, a target beyond the model's size an
   // Seen from behind, the front's rim is still the rim; a grab in an empty place beside it is not.
   ops::PullOperation beside(grab + Eigen::Vector2d(3.0, 0.0), {grab + Eigen::Vector2d(4.0, 0.0)}, view);
   CHECK_THROWS_AS(run_operation(m, beside, {}), InputError);
+}
+
+TEST_CASE("a piece's edge dragged in the pattern lands on the drag's end, its partner follows, the seams stay sewable and the shape follows") {
+  for (double vertices : {1500.0, 6000.0}) {
+    CAPTURE(vertices);
+    const Model start = created("pear", vertices);
+    const Patch& front = start.pattern.patches.front();
+    // The front piece's rightmost outline vertex, grabbed a little off it; dragged out and up.
+    int32_t right = 0;
+    for (int32_t i = 0; i < front.num_vertices(); ++i)
+      if (front.uv(i).x() > front.uv(right).x()) right = i;
+    const Eigen::Vector2d grab = front.uv(right) + Eigen::Vector2d(0.05, -0.03);
+    const Eigen::Vector2d to = front.uv(right) + Eigen::Vector2d(1.6, 0.4);
+    Model m = start;
+    ops::PatternPullOperation op(front.id, grab, {front.uv(right) + Eigen::Vector2d(0.8, 0.1), to});
+    const OpReport rep = run_operation(m, op, {});
+    CAPTURE(rep.note);
+    CHECK(rep.converged);
+    CHECK(op.grabbed_vertex() == right);
+    CHECK((m.pattern.patches.front().uv(right) - to).norm() < 1e-9);
+    CHECK(rep.error_max < 1e-9);
+    check_outputs(m);
+    // The back piece's copy of the vertex moved too (its partner), and the 3D vertex moved outward.
+    const int32_t v3 = front.vertex3d(right);
+    bool partner_moved = false;
+    for (const auto& pv : op.edit().peeled())
+      if (pv.patch != front.id && start.pattern.patch(pv.patch).vertex3d(pv.vertex) == v3)
+        partner_moved = (m.pattern.patch(pv.patch).uv(pv.vertex) - start.pattern.patch(pv.patch).uv(pv.vertex)).norm() > 1.0;
+    CHECK(partner_moved);
+    CHECK(m.world(v3).x() > start.world(v3).x() + 0.8);
+    // Only a stretch of the outline moved: the vertices beyond the reach stayed.
+    int moved = 0;
+    for (int32_t i = 0; i < front.num_vertices(); ++i) moved += (m.pattern.patches.front().uv(i) - front.uv(i)).norm() > 1e-9;
+    CHECK(moved > 10);
+    CHECK(moved < front.num_vertices());
+  }
 }
