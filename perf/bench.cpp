@@ -304,8 +304,8 @@ int candidates_table(const std::vector<double>& vertices, int repeats) {
 }
 
 int pull_table(const std::vector<double>& vertices, int repeats) {
-  std::printf("%-10s %8s %14s %14s %10s %12s %10s\n", "scene", "vertices", "step median ms", "step max ms", "steps cyc",
-              "whole op ms", "gap cm");
+  std::printf("%-10s %8s %14s %14s %10s %10s %12s %10s\n", "scene", "vertices", "step median ms", "step max ms", "steps cyc",
+              "step fits", "whole op ms", "gap cm");
   const auto shapes = test::hand_drawn_shapes();
   const Polyline2 stroke = test::hand_drawn(shapes.front());
   for (double n : vertices) {
@@ -321,7 +321,7 @@ int pull_table(const std::vector<double>& vertices, int repeats) {
     }
     grab.x() += 0.05;
     std::vector<double> steps, whole;
-    int64_t cycles = 0;
+    int64_t cycles = 0, fits = 0;
     double gap = 0.0;
     for (int r = 0; r < repeats; ++r) {
       ops::PullDrag drag(created, grab, View{});
@@ -330,6 +330,7 @@ int pull_table(const std::vector<double>& vertices, int repeats) {
         const OpReport rep = drag.to(grab + Eigen::Vector2d(0.25 * k, 0.02 * k));
         if (k > 1) steps.push_back(ms_since(t0));  // the first step starts the drag from rest
         cycles += rep.cycles;
+        fits += rep.iterations;
       }
       Model m = created;
       ops::PullOperation op(grab, {grab + Eigen::Vector2d(2.0, 0.16)}, View{});
@@ -339,8 +340,9 @@ int pull_table(const std::vector<double>& vertices, int repeats) {
     }
     std::sort(steps.begin(), steps.end());
     std::sort(whole.begin(), whole.end());
-    std::printf("%-10s %8d %14.1f %14.1f %10lld %12.1f %10.3f\n", "circle", created.mesh.num_vertices(), steps[steps.size() / 2],
-                steps.back(), static_cast<long long>(cycles / (8 * repeats)), whole[whole.size() / 2], gap);
+    std::printf("%-10s %8d %14.1f %14.1f %10lld %10.1f %12.1f %10.3f\n", "circle", created.mesh.num_vertices(), steps[steps.size() / 2],
+                steps.back(), static_cast<long long>(cycles / (8 * repeats)), static_cast<double>(fits) / (8 * repeats),
+                whole[whole.size() / 2], gap);
     std::fflush(stdout);
   }
   return 0;

@@ -19,7 +19,8 @@ double peel_weight(double distance, double reach) {
   return (1.0 - t * t) * (1.0 - t * t);
 }
 
-PeelingEdit::PeelingEdit(const Model& start, int32_t vertex3d, const Eigen::Vector3d& tangent, double reach)
+PeelingEdit::PeelingEdit(const Model& start, int32_t vertex3d, const Eigen::Vector3d& tangent, double reach,
+                         Relaxers* relaxers)
     : reach_(reach) {
   const Pattern& pat = start.pattern;
   // The seams' lines in 3D: consecutive vertices of a side are joined, at their length in the pattern.
@@ -119,7 +120,10 @@ PeelingEdit::PeelingEdit(const Model& start, int32_t vertex3d, const Eigen::Vect
     const Patch& p = pat.patch(id);
     t.uv0 = p.all_uv();
     t.may_touch = std::find(dart_patches.begin(), dart_patches.end(), id) != dart_patches.end();
-    t.relaxer.emplace(p.num_vertices(), p.triangles(), p.boundary_flags());
+    if (relaxers)
+      if (const auto it = relaxers->find(id); it != relaxers->end()) t.relaxer = it->second;
+    if (!t.relaxer) t.relaxer = std::make_shared<const LaplacianRelaxer>(p.num_vertices(), p.triangles(), p.boundary_flags());
+    if (relaxers) (*relaxers)[id] = t.relaxer;
   }
 }
 

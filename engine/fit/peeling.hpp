@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,7 +40,11 @@ class PeelingEdit {
   // vertex3d: the grabbed 3D vertex (on a seam); tangent: the seam's direction there in 3D, which fixes
   // which way "along" points on every copy; reach: peel_reach's. Vertices held by attachments (a thin
   // part's base) do not move.
-  PeelingEdit(const Model& start, int32_t vertex3d, const Eigen::Vector3d& tangent, double reach);
+  // relaxers: the touched pieces' relaxers by patch id, kept across edits of one pattern (a drag's
+  // targets: they depend on the pieces' triangles alone); null: made afresh.
+  using Relaxers = std::map<int32_t, std::shared_ptr<const LaplacianRelaxer>>;
+  PeelingEdit(const Model& start, int32_t vertex3d, const Eigen::Vector3d& tangent, double reach,
+              Relaxers* relaxers = nullptr);
 
   // The start pattern with every peeled vertex moved by weight x (along x its along + out x its out),
   // cm, and the touched patches' interiors relaxed, written into `out`: the start pattern or an earlier
@@ -58,7 +63,7 @@ class PeelingEdit {
     std::vector<size_t> peeled;               // indices into peeled_
     std::map<int32_t, size_t> by_vertex;      // pattern vertex -> index into peeled_
     bool may_touch = false;                   // carries a dart (its slit's sides lie on each other)
-    std::optional<LaplacianRelaxer> relaxer;  // its boundary held
+    std::shared_ptr<const LaplacianRelaxer> relaxer;  // its boundary held
   };
   double reach_ = 0.0;
   std::vector<PeeledVertex> peeled_;  // the grabbed vertex's copies first

@@ -124,8 +124,22 @@ PullOperation::PullOperation(Eigen::Vector2d grab, Polyline2 drag, View view)
     : grab_point_(std::move(grab)), drag_(std::move(drag)), view_(view) {}
 
 PullOperation::PullOperation(std::shared_ptr<const PullGrab> grab, std::shared_ptr<const Pattern> start,
-                             Eigen::Vector2d cursor, View view)
-    : drag_{std::move(cursor)}, view_(view), grab_(std::move(grab)), start_pattern_(std::move(start)) {}
+                             Eigen::Vector2d cursor, View view, std::optional<Learnt> learnt,
+                             fit::PeelingEdit::Relaxers* relaxers)
+    : drag_{std::move(cursor)},
+      view_(view),
+      grab_(std::move(grab)),
+      start_pattern_(std::move(start)),
+      prior_(std::move(learnt)),
+      relaxers_(relaxers) {}
+
+PullOperation::Learnt PullOperation::learnt() const {
+  Learnt l;
+  l.command = command_;
+  l.want = Eigen::Vector2d((target_ - grab_->start).dot(grab_->tangent), (target_ - grab_->start).dot(grab_->normal));
+  l.effect = effect_;
+  return l;
+}
 
 std::unique_ptr<Operation> PullOperation::from_input(const OpInput& in) {
   params::check_fields(in.params, {"op", "grab", "drag", "view"}, in.path);
@@ -143,11 +157,17 @@ void PullOperation::construct(Model& model) {
   for (const auto& c : drag_) target_ = pull_target(*grab_, view_, c);
   if (start_pattern_) model.pattern = *start_pattern_;  // the drag's start: same topology, the last state's shape
   const PullGrab& g = *grab_;
-  edit_.emplace(model, g.vertex, g.tangent, fit::peel_reach((target_ - g.start).norm(), g.edge));
+  edit_.emplace(model, g.vertex, g.tangent, fit::peel_reach((target_ - g.start).norm(), g.edge), relaxers_);
   tolerance_ = std::max(0.001 * g.model_size, 0.02 * g.edge);
-  // The first move: the whole displacement, in the vertex's frame; held back where a piece would fold.
+  // The first move: the whole displacement, in the vertex's frame; or, on a drag's later target, the last
+  // target's edit corrected through what its fit learnt of the cloth (its secant model). Held back where
+  // a piece would fold.
   const Eigen::Vector3d d = target_ - g.start;
   Eigen::Vector2d want(d.dot(g.tangent), d.dot(g.normal));
+  if (prior_) {
+    effect_ = prior_->effect;
+    want = prior_->command + effect_.inverse() * (want - prior_->want);
+  }
   for (int k = 0; k < 6; ++k, want *= 0.5) {
     if (edit_->apply(model.pattern, want.x(), want.y()).empty()) {
       command_ = want;
@@ -226,10 +246,11 @@ PullDrag::PullDrag(const Model& start, Eigen::Vector2d grab, View view) : start_
 
 OpReport PullDrag::to(const Eigen::Vector2d& cursor, const RunOptions& options) {
   Model work = last_;
-  PullOperation op(grab_, start_pattern_, cursor, view_);
+  PullOperation op(grab_, start_pattern_, cursor, view_, learnt_, &relaxers_);
   const OpReport rep = run_operation(work, op, options);
   last_ = std::move(work);
   command_ = op.command();
+  learnt_ = op.learnt();
   return rep;
 }
 

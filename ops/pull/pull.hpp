@@ -47,8 +47,17 @@ class PullOperation final : public Operation {
   void construct(Model& model) override;
   FitStatus fit(Model& model) override;
 
-  // For a drag followed target by target (PullDrag): the grab and the start pattern are given.
-  PullOperation(std::shared_ptr<const PullGrab> grab, std::shared_ptr<const Pattern> start, Eigen::Vector2d cursor, View view);
+  // What one target's fit learnt, for the next target of the same drag to start from: the edit it
+  // ended with, what it aimed at (in the grabbed vertex's frame) and its secant model.
+  struct Learnt {
+    Eigen::Vector2d command{0, 0}, want{0, 0};
+    Eigen::Matrix2d effect = Eigen::Matrix2d::Identity();
+  };
+  // For a drag followed target by target (PullDrag): the grab and the start pattern are given, and
+  // what the last target learnt (null: nothing yet).
+  PullOperation(std::shared_ptr<const PullGrab> grab, std::shared_ptr<const Pattern> start, Eigen::Vector2d cursor, View view,
+                std::optional<Learnt> learnt = std::nullopt, fit::PeelingEdit::Relaxers* relaxers = nullptr);
+  Learnt learnt() const;
 
   const PullGrab& grabbed() const { return *grab_; }
   const fit::PeelingEdit& edit() const { return *edit_; }
@@ -62,6 +71,8 @@ class PullOperation final : public Operation {
   View view_;
   std::shared_ptr<const PullGrab> grab_;
   std::shared_ptr<const Pattern> start_pattern_;  // the drag's start (a drag's later targets)
+  std::optional<Learnt> prior_;
+  fit::PeelingEdit::Relaxers* relaxers_ = nullptr;  // the drag's, kept across its targets
   Eigen::Vector3d target_{0, 0, 0};
   std::optional<fit::PeelingEdit> edit_;
   Eigen::Vector2d command_{0, 0};  // the edit applied: (along, out), cm
@@ -93,6 +104,8 @@ class PullDrag {
   std::shared_ptr<const PullGrab> grab_;
   std::shared_ptr<const Pattern> start_pattern_;
   Eigen::Vector2d command_{0, 0};
+  std::optional<PullOperation::Learnt> learnt_;
+  fit::PeelingEdit::Relaxers relaxers_;
 };
 
 void register_pull(OperationRegistry& registry);
