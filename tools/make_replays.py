@@ -122,6 +122,18 @@ def main():
         {"frames": 3},
         {"screenshot": "designer-part-kept.png"},
     ])
+    # A 3D pull (docs/ops/pull.md, tests/gui/e2e.cpp): the cub's body drawn, its rim grabbed just outside
+    # its right side and dragged out, the model following; the pulled body, turned a little.
+    right = max(cub_body, key=lambda p: p[0])
+    grab = [right[0] + 5, right[1]]
+    write("bear-cub-pull.json", [
+        {"stroke": cub_body},
+        {"wait": "idle"},
+        {"stroke": [[grab[0] + 4 * k, grab[1] - 1.5 * k] for k in range(0, 13)]},
+        {"wait": "idle"},
+        {"frames": 2},
+        {"screenshot": "designer-pull.png"},
+    ])
     write_gingham(os.path.join(ROOT, "docs", "images", "gingham.png"))
 
 

@@ -100,22 +100,7 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
   // A drag that starts on the background near a seam line pulls that seam (paper, section 2.1 "Pull"):
   // the design records where it was grabbed and every cursor position after.
   if (!stroke.empty() && !doc_.empty() && registry_.contains("pull") && over_seam(stroke.front())) {
-    last_gesture = GestureKind::Pull;
-    if (stroke.size() < 2) {
-      status_ = "pull: drag the seam to pull it";
-      return;
-    }
-    const Eigen::Vector2d grab = camera_.to_view_plane(stroke.front(), view3d);
-    nlohmann::json drag = nlohmann::json::array();
-    for (size_t i = 1; i < stroke.size(); ++i) {
-      const Eigen::Vector2d xy = camera_.to_view_plane(stroke[i], view3d);
-      drag.push_back({xy.x(), xy.y()});
-    }
-    nlohmann::json op = {{"op", "pull"}, {"grab", {grab.x(), grab.y()}}, {"drag", drag}};
-    if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
-      op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
-    session_.submit(std::move(op));
-    status_ = "pull: following the seam...";
+    finish_pull(stroke);
     return;
   }
   const Gesture g = classify_stroke(stroke, on, empty);
@@ -147,6 +132,25 @@ void Controller::finish_stroke(const std::vector<Eigen::Vector2d>& stroke) {
   }
   session_.submit(std::move(op));
   status_ = std::string(gesture_name(g.kind)) + ": inflating...";
+}
+
+void Controller::finish_pull(const std::vector<Eigen::Vector2d>& stroke, bool live) {
+  last_gesture = GestureKind::Pull;
+  if (stroke.size() < 2) {
+    status_ = "pull: drag the seam to pull it";
+    return;
+  }
+  const Eigen::Vector2d grab = camera_.to_view_plane(stroke.front(), view3d);
+  nlohmann::json drag = nlohmann::json::array();
+  for (size_t i = 1; i < stroke.size(); ++i) {
+    const Eigen::Vector2d xy = camera_.to_view_plane(stroke[i], view3d);
+    drag.push_back({xy.x(), xy.y()});
+  }
+  nlohmann::json op = {{"op", "pull"}, {"grab", {grab.x(), grab.y()}}, {"drag", drag}};
+  if (camera_.view.yaw_deg != 0.0 || camera_.view.pitch_deg != 0.0)
+    op["view"] = {{"yaw", camera_.view.yaw_deg}, {"pitch", camera_.view.pitch_deg}};
+  session_.submit(std::move(op), live);
+  status_ = "pull: settling...";
 }
 
 // Undo or redo while an operation runs takes back that operation (and what is queued) instead: true
@@ -207,8 +211,15 @@ void Controller::handle(const InputEvent& e) {
       last_ = e.pos;
       if (e.button == MouseButton::Left) {
         if (session_.offering() && click_thumbnail(e.pos)) return;
-        drag_ = Drag::Stroke;
         stroke_.assign(1, e.pos);
+        if (!session_.offering() && !doc_.empty() && registry_.contains("pull") && over_seam(e.pos)) {
+          // A pull: the model follows the cursor while the mouse moves (Session::drag_to).
+          drag_ = Drag::Pull;
+          session_.drag_start(camera_.to_view_plane(e.pos, view3d), camera_.view);
+          status_ = "pull: drag the seam; release to keep it";
+          return;
+        }
+        drag_ = Drag::Stroke;
       } else if (e.button == MouseButton::Middle || (e.mods & kModShift)) {
         drag_ = Drag::Pan;
       } else {
@@ -220,6 +231,11 @@ void Controller::handle(const InputEvent& e) {
       last_ = e.pos;
       if (drag_ == Drag::Stroke) {
         if ((e.pos - stroke_.back()).norm() >= 2.0) stroke_.push_back(e.pos);
+      } else if (drag_ == Drag::Pull) {
+        if ((e.pos - stroke_.back()).norm() >= 2.0) {
+          stroke_.push_back(e.pos);
+          session_.drag_to(camera_.to_view_plane(e.pos, view3d));
+        }
       } else if (drag_ == Drag::Orbit) {
         camera_.orbit(d.x(), d.y());
       } else if (drag_ == Drag::Pan) {
@@ -228,6 +244,15 @@ void Controller::handle(const InputEvent& e) {
       return;
     }
     case T::Up:
+      if (drag_ == Drag::Pull) {
+        if ((e.pos - stroke_.back()).norm() > 0.0) stroke_.push_back(e.pos);
+        const auto s = std::move(stroke_);
+        stroke_.clear();
+        drag_ = Drag::None;
+        session_.drag_end();
+        finish_pull(s, true);
+        return;
+      }
       if (drag_ == Drag::Stroke) {
         if ((e.pos - stroke_.back()).norm() > 0.0) stroke_.push_back(e.pos);
         const auto s = std::move(stroke_);

@@ -3,6 +3,8 @@
 // unit-tested and replayed without a screen (the GLFW frontend only translates its callbacks into
 // InputEvents and draws what the controller and the document hold).
 //
+//   left drag near a seam line, on the background: pull the seam, the model following the cursor live;
+//                               on release the pull op (grab and every cursor position) is submitted
 //   left drag in the 3D view    sketch a stroke; on release it is classified (gesture.hpp) and submitted;
 //                               a part is offered as two suggestions (fat, thin) shown as thumbnails:
 //                               a click on one keeps it, Esc (or undo) takes neither
@@ -73,6 +75,7 @@ class Controller {
   bool save(const std::filesystem::path& path);  // false with the reason in status()
 
   const std::vector<Eigen::Vector2d>& stroke() const { return stroke_; }  // being drawn, window pixels
+  bool pulling() const { return drag_ == Drag::Pull; }  // a live pull: stroke() is the drag, not a sketch
   bool over_seam(const Eigen::Vector2d& px) const;  // the cursor would pull a seam here
   // Whether a window point lies over the document model's silhouette in the 3D view.
   bool over_model(const Eigen::Vector2d& px) const;
@@ -93,7 +96,9 @@ class Controller {
   void finish_stroke(const std::vector<Eigen::Vector2d>& stroke);
 
  private:
-  enum class Drag { None, Stroke, Orbit, Pan };
+  enum class Drag { None, Stroke, Orbit, Pan, Pull };
+  // The pull op from a drag's window points; live: it ends a live drag (its last shape stays shown).
+  void finish_pull(const std::vector<Eigen::Vector2d>& drag, bool live = false);
   bool cancel_running();
   bool click_thumbnail(const Eigen::Vector2d& px);  // true when px was on one (the click is used)
   std::vector<std::vector<Eigen::Vector2d>> seam_lines() const;

@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
+#include "ops/pull/pull.hpp"
 
 namespace plushie::designer {
 
@@ -21,16 +22,18 @@ Session::~Session() {
     std::lock_guard lock(mu_);
     stop_ = true;
     queue_.clear();
+    if (drag_) drag_->superseded = true;
   }
   cancel_ = true;
   cv_.notify_all();
+  drag_cv_.notify_all();
   thread_.join();
 }
 
-void Session::submit(nlohmann::json op) {
+void Session::submit(nlohmann::json op, bool quiet) {
   std::lock_guard lock(mu_);
   take_base_locked();
-  queue_.push_back({{std::move(op)}, nullptr, generation_});
+  queue_.push_back({{std::move(op)}, nullptr, nullptr, generation_, quiet});
   cv_.notify_all();
 }
 
@@ -45,8 +48,80 @@ void Session::offer(std::vector<nlohmann::json> alternatives) {
   o->cancel = std::make_unique<std::atomic<bool>[]>(alternatives.size());
   o->results.resize(alternatives.size());
   offer_ = o;
-  queue_.push_back({std::move(alternatives), std::move(o), generation_});
+  queue_.push_back({std::move(alternatives), std::move(o), nullptr, generation_});
   cv_.notify_all();
+}
+
+void Session::drag_start(const Eigen::Vector2d& grab, const View& view) {
+  std::lock_guard lock(mu_);
+  take_base_locked();
+  auto d = std::make_shared<Drag>();
+  d->grab = grab;
+  d->view = view;
+  drag_ = d;
+  queue_.push_back({{}, nullptr, std::move(d), generation_});
+  cv_.notify_all();
+}
+
+void Session::drag_to(const Eigen::Vector2d& cursor) {
+  std::lock_guard lock(mu_);
+  if (!drag_) return;
+  drag_->cursor = cursor;
+  drag_->superseded = true;
+  drag_cv_.notify_all();
+}
+
+void Session::drag_end() {
+  std::lock_guard lock(mu_);
+  if (!drag_) return;
+  drag_->ended = true;
+  drag_->superseded = true;  // the last preview is not needed: the op itself runs next
+  drag_.reset();
+  drag_cv_.notify_all();
+}
+
+void Session::follow_drag(Drag& drag, const Model& start) {
+  std::optional<ops::PullDrag> pull;
+  try {
+    pull.emplace(start, drag.grab, drag.view);
+  } catch (const std::exception& e) {
+    std::lock_guard lock(mu_);
+    Result why;
+    why.message = e.what();
+    why.generation = generation_;
+    results_.push_back(std::move(why));
+    return;
+  }
+  for (;;) {
+    Eigen::Vector2d cursor;
+    {
+      std::unique_lock lock(mu_);
+      drag_cv_.wait(lock, [&] { return drag.ended || drag.cursor || stop_ || cancel_; });
+      if (drag.ended || stop_ || cancel_ || !drag.cursor) return;
+      cursor = *drag.cursor;
+      drag.cursor.reset();
+      drag.superseded = false;
+    }
+    RunOptions opt = options_;
+    opt.cancel = &drag.superseded;
+    opt.on_shape = [&](const Model& m, const RunProgress& p) {
+      auto shape = std::make_shared<LiveShape>();
+      shape->mesh = m.mesh;
+      shape->origin = m.origin;
+      shape->progress = p;
+      shape->op = "pull";
+      std::lock_guard lock(mu_);
+      shape->serial = ++serial_;
+      live_ = std::move(shape);
+    };
+    try {
+      pull->to(cursor, opt);
+    } catch (const Cancelled&) {
+      // superseded by a newer cursor (or the drag ended): the last state stays the warm start
+    } catch (const std::exception&) {
+      // a cursor beyond reach (farther than the model's size): the model stays where it was
+    }
+  }
 }
 
 void Session::take_base_locked() {
@@ -110,6 +185,12 @@ void Session::cancel_all() {
   queue_.clear();
   ++generation_;
   if (running_) cancel_ = true;
+  if (drag_) {
+    drag_->ended = true;
+    drag_->superseded = true;
+    drag_.reset();
+  }
+  drag_cv_.notify_all();
   if (offer_) {
     for (size_t j = 0; j < offer_->ops.size(); ++j) offer_->cancel[j] = true;
     offer_.reset();
@@ -212,6 +293,15 @@ void Session::worker() {
     // result does not depend on the thread count).
     const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1);
     tbb::task_arena arena(threads);
+    if (const std::shared_ptr<Drag> drag = job.drag) {
+      arena.execute([&] { follow_drag(*drag, model); });
+      std::lock_guard lock(mu_);
+      // The last shape stays until the pull op that follows (quiet) is committed; nothing follows a cancel.
+      if (queue_.empty() || !queue_.front().quiet) live_.reset();
+      running_ = false;
+      idle_cv_.notify_all();
+      continue;
+    }
     if (const std::shared_ptr<Offer> offer = job.offer) {
       // Every alternative at once, each on its own copy of the model (par::beside halves the list).
       std::function<void(size_t, size_t)> run_range = [&](size_t lo, size_t hi) {
@@ -252,6 +342,7 @@ void Session::worker() {
     Result res;
     arena.execute([&] {
       res = run_one(model, job.ops.front(), index, &cancel_, [&](std::shared_ptr<LiveShape> s) {
+        if (job.quiet) return;
         std::lock_guard lock(mu_);
         s->serial = ++serial_;
         live_ = std::move(s);

@@ -53,7 +53,9 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  void submit(nlohmann::json op);  // queued behind what is running
+  // Queued behind what is running. quiet: its shapes are not published (the live drag's last shape stays
+  // on screen while the pull it ended with runs).
+  void submit(nlohmann::json op, bool quiet = false);
   // Queues alternatives of one gesture, run at once when their turn comes; the results wait for choose.
   // Nothing may be submitted or offered while an offer is open (offering()).
   void offer(std::vector<nlohmann::json> alternatives);
@@ -63,6 +65,16 @@ class Session {
   // while it runs cancels the others at once). False, with nothing changed, when i is out of range or
   // that alternative was refused.
   bool choose(size_t i);
+
+  // A live 3D pull (docs/ops/pull.md): the model follows the cursor while the mouse moves. drag_start
+  // queues it like an operation (grabbing a seam of the model the queue ends with); drag_to gives the
+  // newest cursor (view-plane cm), which supersedes the one being solved; the live shape is published as
+  // an operation's is. drag_end stops following: the caller then submits the pull op with the whole drag,
+  // which runs from the drag's start like any op (what `plushie run` gives), so nothing of the live drag
+  // reaches the document. A grab near no seam ends the drag with why (poll's line).
+  void drag_start(const Eigen::Vector2d& grab, const View& view);
+  void drag_to(const Eigen::Vector2d& cursor);
+  void drag_end();
   // Cancels the running operation and drops the queue without waiting: the worker stops at its next
   // chunk, and nothing submitted before this call reaches the document.
   void cancel_all();
@@ -76,10 +88,19 @@ class Session {
 
  private:
   struct Offer;
+  struct Drag {
+    Eigen::Vector2d grab{0, 0};
+    View view;
+    std::optional<Eigen::Vector2d> cursor;  // the newest, not yet taken
+    bool ended = false;
+    std::atomic<bool> superseded{false};    // a newer cursor came while one was being solved
+  };
   struct Job {
     std::vector<nlohmann::json> ops;  // one, or the alternatives of an offer
     std::shared_ptr<Offer> offer;  // set for an offer
+    std::shared_ptr<Drag> drag;    // set for a live pull
     uint64_t generation = 0;
+    bool quiet = false;
   };
   struct Result {
     nlohmann::json op;
@@ -98,6 +119,7 @@ class Session {
     std::optional<size_t> chosen;
   };
   void worker();
+  void follow_drag(Drag& drag, const Model& start);
   Result run_one(Model& model, const nlohmann::json& op, size_t index, std::atomic<bool>* cancel,
                  const std::function<void(std::shared_ptr<LiveShape>)>& publish);
   void commit_choice_locked();
@@ -119,6 +141,8 @@ class Session {
   std::atomic<bool> cancel_{false};
   std::shared_ptr<const LiveShape> live_;
   std::shared_ptr<Offer> offer_;  // the worker holds its own reference while it runs the offer
+  std::shared_ptr<Drag> drag_;    // the live pull being followed (or queued)
+  std::condition_variable drag_cv_;
   uint64_t serial_ = 0;
   std::thread thread_;
 };

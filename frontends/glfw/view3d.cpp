@@ -128,7 +128,7 @@ void draw_3d(App& a, const Viewport& vp, int fb_h, double fb_scale, bool sync) {
 void draw_overlays(App& a, const Viewport& vp) {
   ImDrawList* fg = ImGui::GetForegroundDrawList();
   const auto& s = a.ctl.stroke();
-  if (s.size() > 1) {
+  if (s.size() > 1 && !a.ctl.pulling()) {
     std::vector<ImVec2> pts;
     for (const auto& p : s) pts.push_back(ImVec2(float(p.x()), float(p.y())));
     fg->AddPolyline(pts.data(), int(pts.size()), IM_COL32(40, 40, 40, 255), 0, 2.5f);

@@ -349,15 +349,42 @@ TEST_CASE("the session runs gestures on a worker, publishes the inflating shape,
   CHECK(doc.model().pattern.patches.size() == 5);
   CHECK_FALSE(doc.model().attachments.empty());
 
-  // A drag from just outside the rim, outward, pulls the rim seam: the design records the grab and the drag.
+  // A drag from just outside the rim, outward, pulls the rim seam live: the model follows the cursor
+  // while the mouse moves, and on release the design records the grab and every cursor position.
   const size_t before_pull = doc.model().mesh.num_vertices();
-  ctl.finish_stroke(line({503, 300}, {540, 300}, 10));
+  const Model before_pull_model = doc.model();
+  {
+    InputEvent e;
+    e.type = InputEvent::Type::Down;
+    e.pos = {503, 300};
+    ctl.handle(e);
+    CHECK(ctl.pulling());
+    bool saw_pull = false;
+    e.type = InputEvent::Type::Move;
+    for (const auto& p : line({506, 300}, {540, 302}, 9)) {
+      e.pos = p;
+      ctl.handle(e);
+      for (int k = 0; k < 200 && !saw_pull; ++k) {
+        if (auto live = session.live()) saw_pull = live->op == "pull";
+        if (!saw_pull) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+    CHECK(saw_pull);
+    e.type = InputEvent::Type::Up;
+    ctl.handle(e);
+    CHECK_FALSE(ctl.pulling());
+  }
   CHECK(ctl.last_gesture == GestureKind::Pull);
   session.wait_idle();
   REQUIRE(doc.state().design.ops.size() == 4);
-  CHECK(doc.state().design.ops[3]["op"] == "pull");
-  CHECK(doc.state().design.ops[3]["drag"].size() == 10);
+  const nlohmann::json pull_op = doc.state().design.ops[3];
+  CHECK(pull_op["op"] == "pull");
+  CHECK(pull_op["drag"].size() == 10);  // nine moves and the release
   CHECK(doc.model().mesh.num_vertices() == static_cast<int32_t>(before_pull));  // the pattern grew, the topology stayed
+  // What the window committed is what the design file replays: the op run from the drag's start.
+  Model replayed = before_pull_model;
+  run_design_op(replayed, pull_op, 3, registry, {});
+  CHECK(replayed.mesh.x == doc.model().mesh.x);
   InputEvent undo;
   undo.type = InputEvent::Type::Key;
   undo.key = 'Z';

@@ -208,6 +208,31 @@ TEST_CASE("a part stroke shows its fat and thin suggestions as thumbnails, and a
   }
 }
 
+TEST_CASE("a seam dragged in the window pulls the model live, and the saved pull replays to the window's pattern") {
+  REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
+  test::TempDir dir;
+  const std::string replay = test::source_path("examples/replays/bear-cub-pull.json");
+  const int rc = run("cd '" + dir.path.string() + "' && xvfb-run -a -s '-screen 0 1280x800x24' '" PLUSHIE_GUI "' --replay '" +
+                     replay + "' --save saved.json --export gui-out --recovery recovery.json 2> gui.log");
+  INFO(test::read_file(dir.path / "gui.log"));
+  REQUIRE(rc == 0);
+  const nlohmann::json saved = nlohmann::json::parse(test::read_file(dir.path / "saved.json"));
+  REQUIRE(saved["ops"].size() == 2);
+  CHECK(saved["ops"][1]["op"] == "pull");
+  CHECK(saved["ops"][1]["drag"].size() == 12);  // every cursor position after the grab
+  // The model reaches out where the drag ended: right of the body's drawn outline.
+  const nlohmann::json events = nlohmann::json::parse(test::read_file(replay))["events"];
+  const auto& drag = events[2]["stroke"];
+  const Eigen::Vector2d end(drag.back()[0].get<double>(), drag.back()[1].get<double>());
+  const Image img = load_png(dir.path / "designer-pull.png");
+  const Eigen::Vector3i background = img.at(20, 60);
+  CHECK((img.at(int(end.x()) - 10, int(end.y())) - background).cwiseAbs().maxCoeff() > 6);
+  const int cli = run("cd '" + dir.path.string() + "' && '" PLUSHIE_CLI "' run saved.json --out cli-out 2> cli.log");
+  REQUIRE(cli == 0);
+  CHECK(test::read_file(dir.path / "cli-out" / "pattern.json") == test::read_file(dir.path / "gui-out" / "pattern.json"));
+  CHECK(test::read_file(dir.path / "cli-out" / "model.obj") == test::read_file(dir.path / "gui-out" / "model.obj"));
+}
+
 TEST_CASE("a texture image chosen for a piece is drawn on the model") {
   REQUIRE(run("command -v xvfb-run > /dev/null") == 0);
   test::TempDir dir;
