@@ -203,7 +203,11 @@ FitStatus PullOperation::fit(Model& model) {
   const Eigen::Vector2d want((target_ - g.start).dot(g.tangent), (target_ - g.start).dot(g.normal));
   const Eigen::Vector2d r = want - at;
   ++steps_;
-  if (r.norm() <= tolerance_) return finish(true, err, "");
+  if (r.norm() <= tolerance_) {
+    if (err <= std::max(tolerance_, 0.01 * g.model_size)) return finish(true, err, "");
+    // What is left lies across the seam: the edit moves a seam along its pieces, not across itself.
+    return finish(false, err, "stayed " + cm(err) + " from its target, across the seam (the edit moves a seam along its pieces, not across itself)");
+  }
   if (r.norm() < 0.98 * best_error_) {
     best_error_ = r.norm();
     since_best_ = 0;
