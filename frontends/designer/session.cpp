@@ -8,6 +8,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
+#include "ops/pattern_pull/pattern_pull.hpp"
 #include "ops/pull/pull.hpp"
 
 namespace plushie::designer {
@@ -63,6 +64,17 @@ void Session::drag_start(const Eigen::Vector2d& grab, const View& view) {
   cv_.notify_all();
 }
 
+void Session::drag_start_pattern(int32_t patch, const Eigen::Vector2d& grab) {
+  std::lock_guard lock(mu_);
+  take_base_locked();
+  auto d = std::make_shared<Drag>();
+  d->grab = grab;
+  d->patch = patch;
+  drag_ = d;
+  queue_.push_back({{}, nullptr, std::move(d), generation_});
+  cv_.notify_all();
+}
+
 void Session::drag_to(const Eigen::Vector2d& cursor) {
   std::lock_guard lock(mu_);
   if (!drag_) return;
@@ -82,8 +94,10 @@ void Session::drag_end() {
 
 void Session::follow_drag(Drag& drag, const Model& start) {
   std::optional<ops::PullDrag> pull;
+  Model last;  // a 2D drag's last state: the start pattern, the last shape reached
   try {
-    pull.emplace(start, drag.grab, drag.view);
+    if (drag.patch < 0) pull.emplace(start, drag.grab, drag.view);
+    else last = start;
   } catch (const std::exception& e) {
     std::lock_guard lock(mu_);
     Result why;
@@ -109,13 +123,22 @@ void Session::follow_drag(Drag& drag, const Model& start) {
       shape->mesh = m.mesh;
       shape->origin = m.origin;
       shape->progress = p;
-      shape->op = "pull";
+      shape->op = pull ? "pull" : "pattern-pull";
       std::lock_guard lock(mu_);
       shape->serial = ++serial_;
       live_ = std::move(shape);
     };
     try {
-      pull->to(cursor, opt);
+      if (pull) {
+        pull->to(cursor, opt);
+      } else {
+        // Each cursor from the start pattern, warm from the last shape (as the 3D pull's PullDrag).
+        Model work = last;
+        work.pattern = start.pattern;
+        ops::PatternPullOperation op(drag.patch, drag.grab, {cursor});
+        run_operation(work, op, opt);
+        last = std::move(work);
+      }
     } catch (const Cancelled&) {
       // superseded by a newer cursor (or the drag ended): the last state stays the warm start
     } catch (const std::exception&) {

@@ -73,6 +73,9 @@ class Session {
   // which runs from the drag's start like any op (what `plushie run` gives), so nothing of the live drag
   // reaches the document. A grab near no seam ends the drag with why (poll's line).
   void drag_start(const Eigen::Vector2d& grab, const View& view);
+  // The same for a piece's edge dragged in the 2D pattern (docs/ops/pattern-pull.md): grab and cursors in
+  // that piece's own (u, v); the caller ends it with a pattern-pull op.
+  void drag_start_pattern(int32_t patch, const Eigen::Vector2d& grab);
   void drag_to(const Eigen::Vector2d& cursor);
   void drag_end();
   // Cancels the running operation and drops the queue without waiting: the worker stops at its next
@@ -91,6 +94,7 @@ class Session {
   struct Drag {
     Eigen::Vector2d grab{0, 0};
     View view;
+    int32_t patch = -1;                     // a 2D drag of this piece's edge; -1: a 3D pull
     std::optional<Eigen::Vector2d> cursor;  // the newest, not yet taken
     bool ended = false;
     std::atomic<bool> superseded{false};    // a newer cursor came while one was being solved

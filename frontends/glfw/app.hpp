@@ -51,6 +51,8 @@ struct App {
   uint64_t shapes_revision = ~0ull;
   uint64_t laid_out_revision = ~0ull;
   int dragging_piece = -1;
+  int pulling_piece = -1;                // a piece whose edge is being pulled in the 2D view (pattern-pull)
+  std::vector<Eigen::Vector2d> pull_uv;  // ... the grab and the cursor's positions, in its (u, v)
   uint64_t seen_revision = 0;
   bool framed = true;  // false: bring the model into view at the next change (after open)
   std::string save_box = "design.json";

@@ -182,6 +182,11 @@ void draw_2d(App& a, const Viewport& vp) {
     return ImVec2(float(vp.x + 0.5 * vp.width + (q.x() - a.view2d_center.x()) * a.view2d_scale),
                   float(vp.y + 0.5 * vp.height - (q.y() - a.view2d_center.y()) * a.view2d_scale));
   };
+  auto from_screen = [&](size_t pi, ImVec2 px) {
+    const Eigen::Vector2d q(a.view2d_center.x() + (px.x - (vp.x + 0.5 * vp.width)) / a.view2d_scale,
+                            a.view2d_center.y() - (px.y - (vp.y + 0.5 * vp.height)) / a.view2d_scale);
+    return Eigen::Vector2d(q - (pi < a.piece_offset.size() ? a.piece_offset[pi] : Eigen::Vector2d::Zero()));
+  };
   for (size_t pi = 0; pi < patches.size(); ++pi) {
     const Patch& p = patches[pi];
     const designer::PieceShape& shape = shapes[pi];
@@ -247,7 +252,26 @@ void draw_2d(App& a, const Viewport& vp) {
     if (io.MouseWheel != 0) a.view2d_scale *= std::pow(1.15, io.MouseWheel);
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Right))
       a.view2d_center -= Eigen::Vector2d(io.MouseDelta.x, -io.MouseDelta.y) / a.view2d_scale;
-    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !a.session.offering()) {
+      // Near a piece's outline (8 px): pull that edge (pattern-pull), the model following live; inside
+      // a piece: move it.
+      a.pulling_piece = -1;
+      for (size_t pi = 0; pi < patches.size() && a.pulling_piece < 0; ++pi)
+        for (const auto& loop : shapes[pi].loops)
+          for (size_t k = 0; k < loop.size() && a.pulling_piece < 0; ++k) {
+            const ImVec2 u = to_screen(pi, loop[k]), v = to_screen(pi, loop[(k + 1) % loop.size()]);
+            const Eigen::Vector2d e(v.x - u.x, v.y - u.y), w(io.MousePos.x - u.x, io.MousePos.y - u.y);
+            const double t = e.squaredNorm() > 0 ? std::clamp(w.dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+            if ((w - t * e).norm() <= 8.0) a.pulling_piece = int(pi);
+          }
+      if (a.pulling_piece >= 0) {
+        const Eigen::Vector2d grab = from_screen(size_t(a.pulling_piece), io.MousePos);
+        a.pull_uv.assign(1, grab);
+        a.session.drag_start_pattern(patches[size_t(a.pulling_piece)].id, grab);
+        a.ctl.set_status("pattern-pull: drag the edge; release to keep it");
+      }
+    }
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && a.pulling_piece < 0) {
       a.dragging_piece = -1;
       for (size_t pi = 0; pi < patches.size() && a.dragging_piece < 0; ++pi) {
         for (const auto& t : shapes[pi].fill) {
@@ -261,6 +285,29 @@ void draw_2d(App& a, const Viewport& vp) {
         }
       }
       a.selected_piece = a.dragging_piece;  // a click on the background deselects
+    }
+  }
+  if (a.pulling_piece >= 0) {
+    const ImGuiIO& io = ImGui::GetIO();
+    if (a.pulling_piece >= int(patches.size())) {
+      a.session.drag_end();  // the pattern changed meanwhile
+      a.pulling_piece = -1;
+    } else if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      const Eigen::Vector2d uv = from_screen(size_t(a.pulling_piece), io.MousePos);
+      if ((uv - a.pull_uv.back()).norm() * a.view2d_scale >= 2.0) {
+        a.pull_uv.push_back(uv);
+        a.session.drag_to(uv);
+      }
+    } else {
+      a.session.drag_end();
+      if (a.pull_uv.size() >= 2) {
+        nlohmann::json drag = nlohmann::json::array();
+        for (size_t k = 1; k < a.pull_uv.size(); ++k) drag.push_back({a.pull_uv[k].x(), a.pull_uv[k].y()});
+        a.session.submit({{"op", "pattern-pull"}, {"patch", patches[size_t(a.pulling_piece)].id},
+                          {"grab", {a.pull_uv.front().x(), a.pull_uv.front().y()}}, {"drag", drag}}, true);
+        a.ctl.set_status("pattern-pull: settling...");
+      }
+      a.pulling_piece = -1;
     }
   }
   if (a.dragging_piece >= int(a.piece_offset.size())) a.dragging_piece = -1;  // the pattern changed meanwhile

@@ -552,6 +552,46 @@ TEST_CASE("a part's two suggestions run at once and wait for a choice: a choice 
   CHECK(doc.state().design.ops.size() == 1);
 }
 
+TEST_CASE("a piece's edge dragged in the 2D view: the model follows live, and the committed pull is the op replayed" * doctest::test_suite("concurrent")) {
+  const OperationRegistry registry = ops::default_registry();
+  Document doc;
+  Session session(doc, registry);
+  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
+  session.submit(create);
+  session.wait_idle();
+  REQUIRE(doc.state().design.ops.size() == 1);
+  const Model start = doc.model();
+  const Patch& front = start.pattern.patches.front();
+  int32_t right = 0;
+  for (int32_t i = 0; i < front.num_vertices(); ++i)
+    if (front.uv(i).x() > front.uv(right).x()) right = i;
+  const Eigen::Vector2d grab = front.uv(right);
+  session.drag_start_pattern(front.id, grab);
+  bool saw = false;
+  nlohmann::json drag = nlohmann::json::array();
+  for (int k = 1; k <= 5; ++k) {
+    const Eigen::Vector2d cursor = grab + Eigen::Vector2d(0.3 * k, 0.05 * k);
+    drag.push_back({cursor.x(), cursor.y()});
+    session.drag_to(cursor);
+    for (int w = 0; w < 300 && !saw; ++w) {
+      if (auto live = session.live()) saw = live->op == "pattern-pull";
+      if (!saw) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  CHECK(saw);
+  session.drag_end();
+  CHECK(session.poll().empty());  // nothing of the live drag reaches the document
+  const nlohmann::json op = {{"op", "pattern-pull"}, {"patch", front.id}, {"grab", {grab.x(), grab.y()}}, {"drag", drag}};
+  session.submit(op, true);
+  session.wait_idle();
+  REQUIRE(doc.state().design.ops.size() == 2);
+  Model replayed = start;
+  run_design_op(replayed, op, 1, registry, {});
+  CHECK(replayed.mesh.x == doc.model().mesh.x);
+  CHECK((doc.model().pattern.patches.front().uv(right) - (grab + Eigen::Vector2d(1.5, 0.25))).norm() < 1e-9);
+}
+
 TEST_CASE("replay files are checked with the JSON path of what is wrong") {
   CHECK_THROWS_WITH_AS(parse_replay("[]"), doctest::Contains("not a JSON object"), InputError);
   CHECK_THROWS_WITH_AS(parse_replay(R"({"events": []})"), doctest::Contains("$.plushie-replay"), InputError);
