@@ -78,7 +78,7 @@ std::string hash_text(uint64_t h) {
   return s.str();
 }
 
-const char* const kExamples[] = {"bear", "fish", "star", "bear-sits", "fish-flat-belly", "bear-cub", "bunny", "bear-cub-big-ear"};
+const char* const kExamples[] = {"bear", "fish", "star", "bear-sits", "fish-flat-belly", "bear-cub", "bunny", "bear-cub-big-ear", "egg-wider"};
 const std::string kHashFile = test::source_path("tests/golden/examples.hashes");
 
 }  // namespace
