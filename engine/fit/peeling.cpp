@@ -151,8 +151,10 @@ std::string PeelingEdit::apply(Pattern& out, double along, double outward) const
     }
     return len;
   };
-  for (const auto& [seam_index, shares] : balanced_) {
-    const Seam& seam = start_seams_[seam_index];
+  for (const auto& balanced : balanced_) {
+    // Not structured bindings: clang 14 cannot capture them in the lambdas below.
+    const Seam& seam = start_seams_[balanced.first];
+    const auto& shares = balanced.second;
     auto& uv = moved.at(seam.sides[1].patch);
     const double target = length(seam.sides[0]);
     auto set_scale = [&](double scale) {
