@@ -92,6 +92,26 @@ double read_number(const nlohmann::json& obj, const char* key, const std::string
   return v;
 }
 
+Eigen::Vector2d read_point(const nlohmann::json& obj, const char* key, const std::string& path, const char* what) {
+  const auto it = obj.find(key);
+  const std::string field = path + "." + key;
+  if (it == obj.end()) throw InputError(field + ": missing ([" + what + "])");
+  const nlohmann::json& p = *it;
+  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+    throw InputError(field + ": not a point [" + what + "]");
+  const Eigen::Vector2d q(p[0].get<double>(), p[1].get<double>());
+  if (!q.allFinite() || q.cwiseAbs().maxCoeff() > kMaxCoordinate)
+    throw InputError(field + ": coordinates must be finite and within +-" + fmt(kMaxCoordinate) + " cm");
+  return q;
+}
+
+std::string centimetres(double cm) {
+  std::ostringstream s;
+  s.precision(cm < 1 ? 2 : 3);
+  s << cm << " cm";
+  return s.str();
+}
+
 View read_view(const nlohmann::json& obj, const std::string& path) {
   auto it = obj.find("view");
   if (it == obj.end()) return {};

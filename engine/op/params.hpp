@@ -30,6 +30,11 @@ Polyline2 read_stroke(const nlohmann::json& obj, const char* key, const std::str
 // A finite number in [lo, hi]; `fallback` when the key is absent.
 double read_number(const nlohmann::json& obj, const char* key, const std::string& path, double lo, double hi,
                    double fallback);
+// One [x, y] point, each coordinate finite and within kMaxCoordinate; `what` names its fields in the
+// messages ("x, y" or "u, v").
+Eigen::Vector2d read_point(const nlohmann::json& obj, const char* key, const std::string& path, const char* what = "x, y");
+// A length for a message: "0.42 cm", "12.5 cm" (two or three significant digits).
+std::string centimetres(double cm);
 // {"yaw": deg, "pitch": deg}; the front view when absent.
 View read_view(const nlohmann::json& obj, const std::string& path);
 

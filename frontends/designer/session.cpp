@@ -54,22 +54,22 @@ void Session::offer(std::vector<nlohmann::json> alternatives) {
 }
 
 void Session::drag_start(const Eigen::Vector2d& grab, const View& view) {
-  std::lock_guard lock(mu_);
-  take_base_locked();
   auto d = std::make_shared<Drag>();
   d->grab = grab;
   d->view = view;
-  drag_ = d;
-  queue_.push_back({{}, nullptr, std::move(d), generation_});
-  cv_.notify_all();
+  start_drag(std::move(d));
 }
 
 void Session::drag_start_pattern(int32_t patch, const Eigen::Vector2d& grab) {
-  std::lock_guard lock(mu_);
-  take_base_locked();
   auto d = std::make_shared<Drag>();
   d->grab = grab;
   d->patch = patch;
+  start_drag(std::move(d));
+}
+
+void Session::start_drag(std::shared_ptr<Drag> d) {
+  std::lock_guard lock(mu_);
+  take_base_locked();
   drag_ = d;
   queue_.push_back({{}, nullptr, std::move(d), generation_});
   cv_.notify_all();

@@ -124,6 +124,7 @@ class Session {
   };
   void worker();
   void follow_drag(Drag& drag, const Model& start);
+  void start_drag(std::shared_ptr<Drag> drag);  // queued like an operation
   Result run_one(Model& model, const nlohmann::json& op, size_t index, std::atomic<bool>* cancel,
                  const std::function<void(std::shared_ptr<LiveShape>)>& publish);
   void commit_choice_locked();

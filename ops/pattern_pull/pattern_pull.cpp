@@ -9,30 +9,6 @@
 
 namespace plushie::ops {
 
-namespace {
-
-Eigen::Vector2d read_point(const nlohmann::json& obj, const char* key, const std::string& path) {
-  const auto it = obj.find(key);
-  if (it == obj.end()) throw InputError(path + "." + key + ": missing ([u, v])");
-  const nlohmann::json& p = *it;
-  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-    throw InputError(path + "." + key + ": not a point [u, v]");
-  const Eigen::Vector2d q(p[0].get<double>(), p[1].get<double>());
-  if (!q.allFinite() || q.cwiseAbs().maxCoeff() > params::kMaxCoordinate)
-    throw InputError(path + "." + key + ": coordinates must be finite and within +-" +
-                     std::to_string(static_cast<int>(params::kMaxCoordinate)) + " cm");
-  return q;
-}
-
-std::string cm(double x) {
-  std::ostringstream s;
-  s.precision(x < 1 ? 2 : 3);
-  s << x << " cm";
-  return s.str();
-}
-
-}  // namespace
-
 PatternPullOperation::PatternPullOperation(int32_t patch, Eigen::Vector2d grab, Polyline2 drag)
     : patch_(patch), grab_(std::move(grab)), drag_(std::move(drag)) {}
 
@@ -42,7 +18,7 @@ std::unique_ptr<Operation> PatternPullOperation::from_input(const OpInput& in) {
   if (it == in.params.end()) throw InputError(in.path + ".patch: missing (a piece's id, as pattern.json gives it)");
   if (!it->is_number_integer() || it->get<int64_t>() < 0 || it->get<int64_t>() > (int64_t{1} << 30))
     throw InputError(in.path + ".patch: not a piece id (a whole number from 0)");
-  const Eigen::Vector2d grab = read_point(in.params, "grab", in.path);
+  const Eigen::Vector2d grab = params::read_point(in.params, "grab", in.path, "u, v");
   if (!in.params.contains("drag")) throw InputError(in.path + ".drag: missing (the cursor's positions [[u, v], ...])");
   if (in.params["drag"].is_array() && in.params["drag"].empty()) throw InputError(in.path + ".drag: empty (no cursor position)");
   return std::make_unique<PatternPullOperation>(static_cast<int32_t>(it->get<int64_t>()), grab,
@@ -78,7 +54,7 @@ void PatternPullOperation::construct(Model& model) {
       }
     }
   if (vertex_ < 0 || best > reach)
-    throw InputError("pattern-pull: no edge of piece " + std::to_string(patch_) + " within " + cm(reach) +
+    throw InputError("pattern-pull: no edge of piece " + std::to_string(patch_) + " within " + params::centimetres(reach) +
                      " (3% of its size) of the grab at (" + std::to_string(grab_.x()) + ", " + std::to_string(grab_.y()) + ")");
   const int32_t v3 = patch.vertex3d(vertex_);
   for (const Attachment& a : model.attachments)
@@ -87,7 +63,7 @@ void PatternPullOperation::construct(Model& model) {
   for (const auto& p : drag_)
     if ((p - start).norm() > piece_size)
       throw InputError("pattern-pull: the drag to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
-                       ") goes farther than the piece's size (" + cm(piece_size) + ")");
+                       ") goes farther than the piece's size (" + params::centimetres(piece_size) + ")");
   target_ = drag_.back();
   // "Along" is the way this piece's outline runs here, in 3D.
   const Eigen::Vector3d tangent = model.world(patch.vertex3d(after)) - model.world(patch.vertex3d(before));
@@ -120,7 +96,7 @@ FitStatus PatternPullOperation::fit(Model& model) {
   const double stayed = (model.pattern.patch(patch_).uv(vertex_) - target_).norm();
   st.error_mean = st.error_max = stayed;
   st.converged = held_back_.empty();
-  if (!held_back_.empty()) st.note = "held back (" + held_back_ + "): the edge stayed " + cm(stayed) + " from the drag's end";
+  if (!held_back_.empty()) st.note = "held back (" + held_back_ + "): the edge stayed " + params::centimetres(stayed) + " from the drag's end";
   return st;
 }
 

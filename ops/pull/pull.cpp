@@ -19,26 +19,6 @@ double model_size(const Model& model) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
-Eigen::Vector2d read_point(const nlohmann::json& obj, const char* key, const std::string& path) {
-  const auto it = obj.find(key);
-  if (it == obj.end()) throw InputError(path + "." + key + ": missing ([x, y])");
-  const nlohmann::json& p = *it;
-  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-    throw InputError(path + "." + key + ": not a point [x, y]");
-  const Eigen::Vector2d q(p[0].get<double>(), p[1].get<double>());
-  if (!q.allFinite() || q.cwiseAbs().maxCoeff() > params::kMaxCoordinate)
-    throw InputError(path + "." + key + ": coordinates must be finite and within +-" +
-                     std::to_string(static_cast<int>(params::kMaxCoordinate)) + " cm");
-  return q;
-}
-
-std::string cm(double x) {
-  std::ostringstream s;
-  s.precision(x < 1 ? 2 : 3);
-  s << x << " cm";
-  return s.str();
-}
-
 }  // namespace
 
 PullGrab grab_seam_vertex(const Model& model, const View& view, const Eigen::Vector2d& grab) {
@@ -71,7 +51,7 @@ PullGrab grab_seam_vertex(const Model& model, const View& view, const Eigen::Vec
     break;
   }
   if (g.vertex < 0)
-    throw InputError("pull: no visible seam within " + cm(reach) + " (3% of the model's size) of the grab at (" +
+    throw InputError("pull: no visible seam within " + params::centimetres(reach) + " (3% of the model's size) of the grab at (" +
                      std::to_string(grab.x()) + ", " + std::to_string(grab.y()) + "); grab a seam line");
   g.start = model.world(g.vertex);
   // The surface normal: the area-weighted normals of the faces around the vertex.
@@ -116,7 +96,7 @@ Eigen::Vector3d pull_target(const PullGrab& g, const View& view, const Eigen::Ve
   const double far = (target - g.start).norm();
   if (!target.allFinite() || far > g.model_size)
     throw InputError("pull: the target at (" + std::to_string(cursor.x()) + ", " + std::to_string(cursor.y()) + ") is " +
-                     cm(far) + " from the grabbed seam, more than the model's size (" + cm(g.model_size) + ")");
+                     params::centimetres(far) + " from the grabbed seam, more than the model's size (" + params::centimetres(g.model_size) + ")");
   return target;
 }
 
@@ -143,7 +123,7 @@ PullOperation::Learnt PullOperation::learnt() const {
 
 std::unique_ptr<Operation> PullOperation::from_input(const OpInput& in) {
   params::check_fields(in.params, {"op", "grab", "drag", "view"}, in.path);
-  const Eigen::Vector2d grab = read_point(in.params, "grab", in.path);
+  const Eigen::Vector2d grab = params::read_point(in.params, "grab", in.path, "x, y");
   if (!in.params.contains("drag")) throw InputError(in.path + ".drag: missing (the cursor's positions [[x, y], ...])");
   if (in.params["drag"].is_array() && in.params["drag"].empty()) throw InputError(in.path + ".drag: empty (no cursor position)");
   return std::make_unique<PullOperation>(grab, params::read_stroke(in.params, "drag", in.path), in.view);
@@ -206,7 +186,7 @@ FitStatus PullOperation::fit(Model& model) {
   if (r.norm() <= tolerance_) {
     if (err <= std::max(tolerance_, 0.01 * g.model_size)) return finish(true, err, "");
     // What is left lies across the seam: the edit moves a seam along its pieces, not across itself.
-    return finish(false, err, "stayed " + cm(err) + " from its target, across the seam (the edit moves a seam along its pieces, not across itself)");
+    return finish(false, err, "stayed " + params::centimetres(err) + " from its target, across the seam (the edit moves a seam along its pieces, not across itself)");
   }
   if (r.norm() < 0.98 * best_error_) {
     best_error_ = r.norm();
@@ -214,7 +194,7 @@ FitStatus PullOperation::fit(Model& model) {
   } else {
     ++since_best_;
   }
-  const std::string stayed = "stayed " + cm(err) + " from its target";
+  const std::string stayed = "stayed " + params::centimetres(err) + " from its target";
   if (since_best_ >= 3 || steps_ >= 20)
     return finish(false, err, stayed + (steps_ >= 20 ? " after 20 steps" : " (it stopped getting closer)"));
   if (have_last_) {

@@ -21,6 +21,14 @@ using namespace plushie::designer;
 
 namespace {
 
+// A 6 cm circle created through the session (what the session tests edit).
+void create_circle(Session& session) {
+  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
+  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
+  session.submit(create);
+  session.wait_idle();
+}
+
 std::vector<Eigen::Vector2d> screen_circle(double cx, double cy, double r, int n, double open_deg = 0) {
   std::vector<Eigen::Vector2d> s;
   for (int i = 0; i <= n; ++i) {
@@ -466,10 +474,7 @@ TEST_CASE("a part's two suggestions run at once and wait for a choice: a choice 
   const OperationRegistry registry = ops::default_registry();
   Document doc;
   Session session(doc, registry);
-  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
-  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
-  session.submit(create);
-  session.wait_idle();
+  create_circle(session);
   REQUIRE(doc.state().design.ops.size() == 1);
   const uint64_t created = doc.revision();
   nlohmann::json part = {{"op", "part"}, {"stroke", nlohmann::json::array()}};
@@ -556,10 +561,7 @@ TEST_CASE("a piece's edge dragged in the 2D view: the model follows live, and th
   const OperationRegistry registry = ops::default_registry();
   Document doc;
   Session session(doc, registry);
-  nlohmann::json create = {{"op", "create"}, {"stroke", nlohmann::json::array()}};
-  for (const auto& p : test::circle(6.0, 48)) create["stroke"].push_back({p.x(), p.y()});
-  session.submit(create);
-  session.wait_idle();
+  create_circle(session);
   REQUIRE(doc.state().design.ops.size() == 1);
   const Model start = doc.model();
   const Patch& front = start.pattern.patches.front();
