@@ -22,7 +22,8 @@ static std::string help_text(const OperationRegistry& registry) {
          "  stroke from the model to the model  add a part" + state(GestureKind::Part) + "\n" +
          "  drag near a seam, off the model     pull the seam" + state(GestureKind::Pull) + "\n" +
          "Mouse: right drag orbit, middle or shift+right drag pan, wheel zoom\n"
-         "2D pattern view (right): left drag moves a piece, right drag pans, wheel zooms\n"
+         "2D pattern view (right): left drag moves a piece (near its outline: pulls that edge),\n"
+         "  right drag pans, wheel zooms\n"
          "Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Esc cancel,\n"
          "      0-3 subdivision level, C connector lines, P printable pages in the 2D view,\n"
          "      F frame the model, F1 or H this help";
