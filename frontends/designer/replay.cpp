@@ -115,6 +115,24 @@ ReplayScript parse_replay(std::string_view text) {
         else if (name != "right") throw InputError(p + ".button: not \"left\", \"right\" or \"middle\"");
       }
       add_drag(s, read_points(e["drag"], p + ".drag"), b, read_flag(e, "shift", p) ? kModShift : 0);
+    } else if (e.contains("mouse")) {
+      // One mouse event of its own, so that frames can pass between a drag's moves (a live pull).
+      params::check_fields(e, {"mouse", "at", "button"}, p);
+      InputEvent in;
+      const std::string kind = e["mouse"].is_string() ? e["mouse"].get<std::string>() : "";
+      if (kind == "down") in.type = InputEvent::Type::Down;
+      else if (kind == "move") in.type = InputEvent::Type::Move;
+      else if (kind == "up") in.type = InputEvent::Type::Up;
+      else throw InputError(p + ".mouse: not \"down\", \"move\" or \"up\"");
+      if (!e.contains("at")) throw InputError(p + ".at: missing (where the cursor is)");
+      in.pos = read_point(e["at"], p + ".at");
+      if (auto it = e.find("button"); it != e.end()) {
+        const std::string name = it->is_string() ? it->get<std::string>() : "";
+        if (name == "right") in.button = MouseButton::Right;
+        else if (name == "middle") in.button = MouseButton::Middle;
+        else if (name != "left") throw InputError(p + ".button: not \"left\", \"right\" or \"middle\"");
+      }
+      s.steps.push_back(input_step(in));
     } else if (e.contains("click")) {
       params::check_fields(e, {"click"}, p);
       add_drag(s, {read_point(e["click"], p + ".click")}, MouseButton::Left, 0);
@@ -183,7 +201,7 @@ ReplayScript parse_replay(std::string_view text) {
       st.path = b.get<std::string>();
       s.steps.push_back(st);
     } else {
-      throw InputError(p + ": not an event (stroke, drag, click, scroll, key, wait, frames, screenshot, texture, dialog or press)");
+      throw InputError(p + ": not an event (stroke, drag, click, mouse, scroll, key, wait, frames, screenshot, texture, dialog or press)");
     }
     if (s.steps.size() > kMaxSteps) throw InputError(p + ": more than 200000 events in all");
   }

@@ -7,6 +7,8 @@
 //      {"stroke": [[x, y], ...]},                       left-button stroke, window pixels
 //      {"drag": [[x, y], ...], "button": "right", "shift": false},
 //      {"click": [x, y]},                               a left-button press and release (a thumbnail)
+//      {"mouse": "down", "at": [x, y], "button": "left"},  one press, move or release ("down", "move",
+//                                                       "up"), so frames can pass within a drag
 //      {"scroll": 2, "at": [x, y]},
 //      {"key": "Z", "ctrl": true, "shift": true},       one character, "Escape" or "F1"
 //      {"wait": "idle"},                                until the running operations are done

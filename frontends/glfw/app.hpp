@@ -61,6 +61,7 @@ struct App {
   bool replaying = false;
   std::vector<double> frame_ms;
   std::vector<bool> frame_busy;
+  std::vector<bool> frame_pulling;  // per frame: a live pull under way (the mouse held on a seam)
   std::vector<double> work_ms;  // per frame: the window thread's work before the buffer swap
   std::vector<double> logic_ms;  // per frame: input, session, ImGui, the surface request (no GL calls)
   double refine_ms = 0.0, gl_start_ms = 0.0;

@@ -23,12 +23,13 @@ void write_frame_stats(const App& a, const std::string& path, int vertices) {
     return nlohmann::json{{"frames", v.size()}, {"mean_ms", mean}, {"p50_ms", percentile(v, 0.5)},
                           {"p95_ms", percentile(v, 0.95)}, {"max_ms", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}};
   };
-  auto split = [&](const std::vector<double>& all, bool busy) {
+  auto split_by = [&](const std::vector<double>& all, const std::vector<bool>& mask, bool value) {
     std::vector<double> v;
-    for (size_t i = 0; i < all.size(); ++i)
-      if (a.frame_busy[i] == busy) v.push_back(all[i]);
+    for (size_t i = 0; i < all.size() && i < mask.size(); ++i)
+      if (mask[i] == value) v.push_back(all[i]);
     return obj(v);
   };
+  auto split = [&](const std::vector<double>& all, bool busy) { return split_by(all, a.frame_busy, busy); };
   const nlohmann::json stats = {
       {"cloth_vertices", vertices},
       {"subdivision_level", a.shown_level},
@@ -36,7 +37,11 @@ void write_frame_stats(const App& a, const std::string& path, int vertices) {
       {"while_solving", {{"frame", split(a.frame_ms, true)}, {"window_thread_work", split(a.work_ms, true)},
                          {"window_logic", split(a.logic_ms, true)}}},
       {"idle", {{"frame", split(a.frame_ms, false)}, {"window_thread_work", split(a.work_ms, false)},
-                {"window_logic", split(a.logic_ms, false)}}}};
+                {"window_logic", split(a.logic_ms, false)}}},
+      // Frames while a seam is pulled live (the mouse held, the model following).
+      {"while_pulling", {{"frame", split_by(a.frame_ms, a.frame_pulling, true)},
+                         {"window_thread_work", split_by(a.work_ms, a.frame_pulling, true)},
+                         {"window_logic", split_by(a.logic_ms, a.frame_pulling, true)}}}};
   std::ofstream(path) << stats.dump(2) << '\n';
 }
 

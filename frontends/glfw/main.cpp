@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
       glfwSwapBuffers(window);
       a.frame_ms.push_back(ms_since(t0));
       a.frame_busy.push_back(a.session.busy());
+      a.frame_pulling.push_back(a.ctl.pulling());
       if (a.replaying && glfwWindowShouldClose(window) && !args.screenshot.empty() &&
           !write_final_screenshot(a, args.screenshot, fw, fh, fb_scale))
         status = 1;

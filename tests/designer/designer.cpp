@@ -607,6 +607,18 @@ TEST_CASE("replay files are checked with the JSON path of what is wrong") {
                        doctest::Contains("$.window"), InputError);
   CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"jump": 1}]})"),
                        doctest::Contains("not an event"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"mouse": "hover", "at": [1, 2]}]})"),
+                       doctest::Contains("$.events[0].mouse"), InputError);
+  CHECK_THROWS_WITH_AS(parse_replay(R"({"plushie-replay": 1, "events": [{"mouse": "down"}]})"),
+                       doctest::Contains("$.events[0].at: missing"), InputError);
+  const ReplayScript m = parse_replay(
+      R"({"plushie-replay": 1, "events": [{"mouse": "down", "at": [1, 2]}, {"frames": 2}, {"mouse": "move", "at": [3, 4]},
+         {"mouse": "up", "at": [3, 4], "button": "right"}]})");
+  REQUIRE(m.steps.size() == 4);
+  CHECK(m.steps[0].event.type == InputEvent::Type::Down);
+  CHECK(m.steps[2].event.type == InputEvent::Type::Move);
+  CHECK(m.steps[2].event.pos == Eigen::Vector2d(3, 4));
+  CHECK(m.steps[3].event.button == MouseButton::Right);
   const ReplayScript s = parse_replay(
       R"({"plushie-replay": 1, "window": [640, 480], "events": [{"stroke": [[1, 2], [3, 4]]}, {"wait": "idle"},
          {"key": "z", "ctrl": true}, {"scroll": 2, "at": [5, 6]}, {"frames": 3}, {"screenshot": "a.png"}]})");
