@@ -1,5 +1,7 @@
 #include "engine/core/model.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <atomic>
 #include <stdexcept>
@@ -8,6 +10,13 @@
 #include "engine/core/parallel.hpp"
 
 namespace plushie {
+
+double Model::size() const {
+  Eigen::AlignedBox3d box;
+  for (int32_t v = 0; v < mesh.num_vertices(); ++v) box.extend(world(v));
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
 
 void Model::compile() {
   const int32_t nv = pattern.num_vertices3d();

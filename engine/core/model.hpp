@@ -50,6 +50,9 @@ class Model {
     mesh.z[v] = static_cast<float>(local.z());
   }
 
+  // The model's size as docs/interface.md means it: its 3D bounding box's diagonal (cm; 0 when empty).
+  double size() const;
+
   // Thin parts' base vertices held on the body (pinned in the mesh: compile() pins them).
   std::vector<Attachment> attachments;
   // Moves every attached vertex to its body point as the body is now, and pins it; returns the largest

@@ -118,16 +118,7 @@ void Session::follow_drag(Drag& drag, const Model& start) {
     }
     RunOptions opt = options_;
     opt.cancel = &drag.superseded;
-    opt.on_shape = [&](const Model& m, const RunProgress& p) {
-      auto shape = std::make_shared<LiveShape>();
-      shape->mesh = m.mesh;
-      shape->origin = m.origin;
-      shape->progress = p;
-      shape->op = pull ? "pull" : "pattern-pull";
-      std::lock_guard lock(mu_);
-      shape->serial = ++serial_;
-      live_ = std::move(shape);
-    };
+    opt.on_shape = [&](const Model& m, const RunProgress& p) { publish_live(shape_of(m, p, pull ? "pull" : "pattern-pull")); };
     try {
       if (pull) {
         pull->to(cursor, opt);
@@ -260,6 +251,21 @@ std::vector<std::string> Session::wait_idle() {
   return poll();
 }
 
+std::shared_ptr<LiveShape> Session::shape_of(const Model& m, const RunProgress& p, std::string op) {
+  auto shape = std::make_shared<LiveShape>();
+  shape->mesh = m.mesh;
+  shape->origin = m.origin;
+  shape->progress = p;
+  shape->op = std::move(op);
+  return shape;
+}
+
+void Session::publish_live(std::shared_ptr<LiveShape> shape) {
+  std::lock_guard lock(mu_);
+  shape->serial = ++serial_;
+  live_ = std::move(shape);
+}
+
 std::string Session::op_name(const nlohmann::json& op) {
   return op.is_object() && op.contains("op") && op["op"].is_string() ? op["op"].get<std::string>() : "?";
 }
@@ -270,14 +276,7 @@ Session::Result Session::run_one(Model& model, const nlohmann::json& op, size_t 
   opt.cancel = cancel;
   std::string name = op_name(op);
   if (op.is_object() && op.contains("kind") && op["kind"].is_string()) name += " (" + op["kind"].get<std::string>() + ")";
-  opt.on_shape = [&](const Model& m, const RunProgress& p) {
-    auto shape = std::make_shared<LiveShape>();
-    shape->mesh = m.mesh;
-    shape->origin = m.origin;
-    shape->progress = p;
-    shape->op = name;
-    publish(std::move(shape));
-  };
+  opt.on_shape = [&](const Model& m, const RunProgress& p) { publish(shape_of(m, p, name)); };
   Result res;
   res.op = op;
   try {
@@ -365,10 +364,7 @@ void Session::worker() {
     Result res;
     arena.execute([&] {
       res = run_one(model, job.ops.front(), index, &cancel_, [&](std::shared_ptr<LiveShape> s) {
-        if (job.quiet) return;
-        std::lock_guard lock(mu_);
-        s->serial = ++serial_;
-        live_ = std::move(s);
+        if (!job.quiet) publish_live(std::move(s));
       });
     });
     res.generation = job.generation;

@@ -129,7 +129,9 @@ class Session {
                  const std::function<void(std::shared_ptr<LiveShape>)>& publish);
   void commit_choice_locked();
   void take_base_locked();  // the model the next job starts from, when nothing before it is pending
-  static std::string op_name(const nlohmann::json& op);  // moves the chosen, finished alternative to results_
+  static std::string op_name(const nlohmann::json& op);
+  static std::shared_ptr<LiveShape> shape_of(const Model& m, const RunProgress& p, std::string op);
+  void publish_live(std::shared_ptr<LiveShape> shape);  // the running op's (or drag's) newest shape  // moves the chosen, finished alternative to results_
 
   Document& doc_;
   const OperationRegistry& registry_;

@@ -65,11 +65,6 @@ Polyline2 resample_open(const Polyline2& open, double spacing) {
   return out;
 }
 
-double model_size(const Model& model) {
-  Eigen::AlignedBox3d box;
-  for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) box.extend(model.world(v));
-  return box.isEmpty() ? 0.0 : box.diagonal().norm();
-}
 
 // The side of a pocket's pattern along its stroke (from the base's one end to the other, x along the base):
 // the hand's jitter low-passed (sigma the larger of 0.5% of its size and a tenth of its width), then grown
@@ -196,7 +191,7 @@ PartOperation::Placement PartOperation::place_ends(const Model& model, const Sur
   if (std::all_of(stroke_.begin(), stroke_.end(), [&](const Eigen::Vector2d& q) { return seen.over(q); }))
     throw InputError("the part stroke never leaves the model; draw the part out from the body and back onto it");
   pl.edge = model.edge_length > 0 ? model.edge_length : model.mesh.mean_rest_length();
-  pl.body_size = model_size(model);
+  pl.body_size = model.size();
   const double edge = pl.edge, body_size = pl.body_size;
   pl.p0 = h0.world;
   pl.p1 = h1.world;

@@ -13,17 +13,12 @@ namespace plushie::ops {
 
 namespace {
 
-double model_size(const Model& model) {
-  Eigen::AlignedBox3d box;
-  for (int32_t v = 0; v < model.mesh.num_vertices(); ++v) box.extend(model.world(v));
-  return box.isEmpty() ? 0.0 : box.diagonal().norm();
-}
 
 }  // namespace
 
 PullGrab grab_seam_vertex(const Model& model, const View& view, const Eigen::Vector2d& grab) {
   PullGrab g;
-  g.model_size = model_size(model);
+  g.model_size = model.size();
   g.edge = model.edge_length > 0 ? model.edge_length : model.mesh.mean_rest_length();
   const double reach = 0.03 * g.model_size;
   // The seam vertices by their distance from the grab in the view plane; the nearest visible one.

@@ -43,11 +43,6 @@ Polyline2 hand_line(Eigen::Vector2d a, Eigen::Vector2d b, unsigned seed) {
 }
 
 
-double size_of(const Model& m) {
-  Eigen::AlignedBox3d box;
-  for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) box.extend(m.world(v));
-  return box.diagonal().norm();
-}
 
 
 }  // namespace
@@ -56,7 +51,7 @@ TEST_CASE("a cut across a hand-drawn body makes a flat bottom sewn to both sides
   for (double vertices : {0.0, 8000.0}) {
     CAPTURE(vertices);
     Model m = created("circle", vertices);
-    const double size = size_of(m);
+    const double size = m.size();
     const int32_t patches = static_cast<int32_t>(m.pattern.patches.size());
     double ymin_before = INFINITY;
     for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) ymin_before = std::min(ymin_before, m.world(v).y());
@@ -106,8 +101,8 @@ TEST_CASE("a cut across a peanut's neck takes a lobe off, a cut in a side view g
     const OpReport report = run_operation(m, cut, {});
     check_outputs(m);
     CHECK(report.converged);
-    CHECK(report.error_mean < 0.02 * size_of(m));
-    CHECK(report.error_max < 0.05 * size_of(m));
+    CHECK(report.error_mean < 0.02 * m.size());
+    CHECK(report.error_max < 0.05 * m.size());
     CHECK(xmax(m) < before - 4.0);  // the right lobe is gone (its cap bulges out a little past x = 1.5)
     CHECK(m.pattern.patches.size() == 3);
   }
@@ -122,8 +117,8 @@ TEST_CASE("a cut across a peanut's neck takes a lobe off, a cut in a side view g
     CAPTURE(report.note);
     check_outputs(m);
     CHECK(report.converged);
-    CHECK(report.error_mean < 0.02 * size_of(m));
-    CHECK(report.error_max < 0.05 * size_of(m));
+    CHECK(report.error_mean < 0.02 * m.size());
+    CHECK(report.error_max < 0.05 * m.size());
     REQUIRE(m.pattern.patches.size() == 3);
     // The loop lies on one patch: it is now a patch with a hole, the cap sewn into it by two seams.
     int holes = 0;
@@ -153,8 +148,8 @@ TEST_CASE("the shipped cut examples replay into models that keep every output ru
     REQUIRE(r.reports.size() == 2);
     CHECK(r.reports[1].name == "cut");
     CHECK(r.reports[1].converged);
-    CHECK(r.reports[1].error_mean < 0.02 * size_of(r.model));
-    CHECK(r.reports[1].error_max < 0.05 * size_of(r.model));
+    CHECK(r.reports[1].error_mean < 0.02 * r.model.size());
+    CHECK(r.reports[1].error_max < 0.05 * r.model.size());
     CHECK(r.model.pattern.patches.size() >= 3);
     int caps = 0;
     for (const Patch& p : r.model.pattern.patches) caps += p.name.rfind("cut-", 0) == 0;

@@ -23,11 +23,6 @@ namespace {
 using test::check_outputs;
 using test::created;
 
-double size_of(const Model& m) {
-  Eigen::AlignedBox3d box;
-  for (int32_t v = 0; v < m.mesh.num_vertices(); ++v) box.extend(m.world(v));
-  return box.diagonal().norm();
-}
 
 // The seam vertex seen farthest in direction `dir` of the view plane, and where a hand grabs it: a little
 // outside the rim, off by up to 0.5% of the size.
@@ -44,7 +39,7 @@ Eigen::Vector2d grab_beside(const Model& m, const View& view, Eigen::Vector2d di
   }
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.005, 0.005);
-  const double size = size_of(m);
+  const double size = m.size();
   return at + 0.005 * size * dir + size * Eigen::Vector2d(jitter(rng), jitter(rng));
 }
 
@@ -74,7 +69,7 @@ TEST_CASE("a rim seam pulled out reaches its target on hand-drawn bodies at two 
       CAPTURE(shape);
       CAPTURE(vertices);
       const Model start = created(shape, vertices);
-      const double size = size_of(start);
+      const double size = start.size();
       const View view;
       const Eigen::Vector2d grab = grab_beside(start, view, {1.0, 0.3}, 7);
       const Eigen::Vector2d to = grab + 0.1 * size * Eigen::Vector2d(1.0, 0.3).normalized();
@@ -98,7 +93,7 @@ TEST_CASE("a rim seam pulled out reaches its target on hand-drawn bodies at two 
 
 TEST_CASE("a drag of many targets ends where its last target alone does, and the fall-off grows with the drag") {
   const Model start = created("blob", 3000);
-  const double size = size_of(start);
+  const double size = start.size();
   const View view;
   const Eigen::Vector2d grab = grab_beside(start, view, {-1.0, 0.2}, 11);
   const Eigen::Vector2d to = grab + 0.09 * size * Eigen::Vector2d(-1.0, 0.2).normalized();
@@ -149,7 +144,7 @@ TEST_CASE("a cut's seam and a fat part's seam pulled: every piece stays cuttable
   // The bottom cut flat: its cap's seam seen edge-on from the front, along the bottom.
   ops::CutOperation cut({{-12.0, -5.0}, {12.0, -5.2}}, View{});
   REQUIRE(run_operation(m, cut, {}).converged);
-  const double size = size_of(m);
+  const double size = m.size();
   const View view;
   // The edit moves each side outward in its own frame: at a crease between pieces (the cap's seam) the
   // seam moves along the crease's bisector, not across it, so a target straight below is not reached
@@ -178,7 +173,7 @@ TEST_CASE("a cut's seam and a fat part's seam pulled: every piece stays cuttable
 
 TEST_CASE("a target the pattern cannot reach ends as close as it can and says how far it stayed") {
   const Model start = created("circle", 1500);
-  const double size = size_of(start);
+  const double size = start.size();
   const View view;
   const Eigen::Vector2d grab = grab_beside(start, view, {1.0, 0.0}, 9);
   // Into the body, past its middle: the rim cannot go there without the pieces folding.
